@@ -1,0 +1,33 @@
+//! # mbrl
+//!
+//! Model-based reinforcement learning in Rust: learn a model of the world, plan with it.
+//!
+//! This facade re-exports the crates of the workspace, one feature per crate, so that a
+//! project can depend on `mbrl` alone. Projects that need one method depend on its crate
+//! directly (`mbrl-mcts`, `mbrl-mpc`, ...), which pulls in `mbrl-core` and nothing else.
+//!
+//! | module | crate | feature |
+//! | --- | --- | --- |
+//! | [`core`] | `mbrl-core`: MDPs, games, dynamics, models, optimizers, policies | always |
+//! | `envs` | `mbrl-envs`: the environments of the worked examples | `envs` |
+//!
+//! ```
+//! use mbrl::core::seed::rng_from_seed;
+//! use mbrl::core::mdp::Mdp;
+//! # #[cfg(feature = "envs")] {
+//! use mbrl::envs::Chain;
+//!
+//! let chain = Chain::new();
+//! let mut rng = rng_from_seed(0);
+//! let s0 = chain.initial_state(&mut rng);
+//! assert_eq!(s0, 0);
+//! # }
+//! ```
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub use mbrl_core as core;
+
+#[cfg(feature = "envs")]
+pub use mbrl_envs as envs;
