@@ -10,6 +10,14 @@
 //! | --- | --- | --- |
 //! | [`core`] | `mbrl-core`: MDPs, games, dynamics, models, optimizers, policies | always |
 //! | `envs` | `mbrl-envs`: the environments of the worked examples | `envs` |
+//! | `optim` | `mbrl-optim`: SGD, cross-entropy method, annealing, GA, CMA-ES | `optim` |
+//! | `mcts` | `mbrl-mcts`: Monte Carlo tree search, UCT and PUCT | `mcts` |
+//! | `mpc` | `mbrl-mpc`: model predictive control, MPPI, LQR | `mpc` |
+//! | `uncertainty` | `mbrl-uncertainty`: Gaussian processes, Bayesian linear regression, ensembles | `uncertainty` |
+//! | `dyna` | `mbrl-dyna`: Dyna-Q, Dyna-Q+, prioritized sweeping | `dyna` |
+//!
+//! Every feature is on by default. `parallel` turns on rayon where a crate offers it and
+//! `serde` derives serialisation everywhere.
 //!
 //! ```
 //! use mbrl::core::seed::rng_from_seed;
@@ -31,3 +39,18 @@ pub use mbrl_core as core;
 
 #[cfg(feature = "envs")]
 pub use mbrl_envs as envs;
+
+#[cfg(feature = "optim")]
+pub use mbrl_optim as optim;
+
+#[cfg(feature = "mcts")]
+pub use mbrl_mcts as mcts;
+
+#[cfg(feature = "mpc")]
+pub use mbrl_mpc as mpc;
+
+#[cfg(feature = "uncertainty")]
+pub use mbrl_uncertainty as uncertainty;
+
+#[cfg(feature = "dyna")]
+pub use mbrl_dyna as dyna;

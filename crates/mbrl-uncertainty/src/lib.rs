@@ -1,0 +1,1 @@
+//! Models with uncertainty for mbrl: Gaussian processes, Bayesian linear regression, bootstrapped ensembles. (in progress)
