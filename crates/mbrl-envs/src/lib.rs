@@ -1,1 +1,21 @@
-//! placeholder
+//! # mbrl-envs
+//!
+//! The environments and games of the mbrl worked examples, written against the traits of
+//! [`mbrl_core`].
+//!
+//! (Work in progress: the table of environments is completed as they land.)
+//!
+//! ```
+//! use mbrl_envs::LinearSystem1D;
+//! let env = LinearSystem1D::new();
+//! assert_eq!(env.noise_std(), 0.1);
+//! ```
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod linear;
+pub mod quadratic;
+
+pub use linear::LinearSystem1D;
+pub use quadratic::OneStepQuadratic;
