@@ -37,7 +37,8 @@
 //! - **Optimizers** ([`optim`]): an [`optim::Objective`] `f: R^d -> R`; population
 //!   methods in ask-and-tell form ([`optim::AskTell`]) with warm start; any iterative
 //!   [`optim::Minimizer`] driven by [`optim::minimize`] with stopping rules and an
-//!   observer.
+//!   observer; [`lbfgs`], a box-constrained L-BFGS shared by the crates that need a local
+//!   quasi-Newton step (Gaussian-process fitting, generalized annealing).
 //! - **Policies** ([`policy`]): `act(state) -> action`; planners are policies.
 //! - **Experience** ([`replay`]): transitions, a ring replay buffer, and the dataset of a
 //!   dynamics model.
@@ -73,6 +74,7 @@ pub mod control;
 pub mod data;
 pub mod error;
 pub mod game;
+pub mod lbfgs;
 pub mod mdp;
 pub mod model;
 pub mod optim;
@@ -88,6 +90,7 @@ pub mod prelude {
     pub use crate::data::Dataset;
     pub use crate::error::{Error, Result};
     pub use crate::game::{Game, Outcome, Player};
+    pub use crate::lbfgs::{LbfgsConfig, lbfgs};
     pub use crate::mdp::{DiscreteActions, FiniteMdp, Mdp, Step, TabularModel};
     pub use crate::model::{Predictive, ProbabilisticRegressor, Regressor};
     pub use crate::optim::{
