@@ -14,8 +14,12 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod connect_four;
 pub mod linear;
 pub mod quadratic;
+pub mod tictactoe;
 
+pub use connect_four::ConnectFour;
 pub use linear::LinearSystem1D;
 pub use quadratic::OneStepQuadratic;
+pub use tictactoe::TicTacToe;
