@@ -14,11 +14,13 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod chain;
 pub mod connect_four;
 pub mod linear;
 pub mod quadratic;
 pub mod tictactoe;
 
+pub use chain::Chain;
 pub use connect_four::ConnectFour;
 pub use linear::LinearSystem1D;
 pub use quadratic::OneStepQuadratic;
