@@ -17,11 +17,13 @@
 pub mod chain;
 pub mod connect_four;
 pub mod linear;
+pub mod maze;
 pub mod quadratic;
 pub mod tictactoe;
 
 pub use chain::Chain;
 pub use connect_four::ConnectFour;
 pub use linear::LinearSystem1D;
+pub use maze::{ChangingMaze, GridMaze};
 pub use quadratic::OneStepQuadratic;
 pub use tictactoe::TicTacToe;
