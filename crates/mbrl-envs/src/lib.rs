@@ -16,6 +16,7 @@
 
 pub mod chain;
 pub mod connect_four;
+pub mod double_integrator;
 pub mod linear;
 pub mod maze;
 pub mod quadratic;
@@ -23,6 +24,7 @@ pub mod tictactoe;
 
 pub use chain::Chain;
 pub use connect_four::ConnectFour;
+pub use double_integrator::{Discretization, DoubleIntegrator};
 pub use linear::LinearSystem1D;
 pub use maze::{ChangingMaze, GridMaze};
 pub use quadratic::OneStepQuadratic;
