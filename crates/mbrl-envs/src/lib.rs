@@ -19,6 +19,7 @@ pub mod connect_four;
 pub mod double_integrator;
 pub mod linear;
 pub mod maze;
+pub mod pendulum;
 pub mod quadratic;
 pub mod tictactoe;
 
@@ -27,5 +28,6 @@ pub use connect_four::ConnectFour;
 pub use double_integrator::{Discretization, DoubleIntegrator};
 pub use linear::LinearSystem1D;
 pub use maze::{ChangingMaze, GridMaze};
+pub use pendulum::{Pendulum, PendulumConfig};
 pub use quadratic::OneStepQuadratic;
 pub use tictactoe::TicTacToe;
