@@ -196,7 +196,7 @@ impl Game for ConnectFour {
 
     #[inline]
     fn to_move(&self) -> Player {
-        if self.n_moves % 2 == 0 {
+        if self.n_moves.is_multiple_of(2) {
             Player::First
         } else {
             Player::Second
@@ -268,6 +268,11 @@ impl fmt::Display for ConnectFour {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_position_is_32_bytes() {
+        assert_eq!(std::mem::size_of::<ConnectFour>(), 32);
+    }
 
     #[test]
     fn board_constants() {

@@ -158,7 +158,12 @@ impl TicTacToe {
     /// `true` if `mask` holds a line of three.
     #[inline]
     pub fn has_line(mask: u16) -> bool {
-        LINES.iter().any(|&line| mask & line == line)
+        for &line in &LINES {
+            if mask & line == line {
+                return true;
+            }
+        }
+        false
     }
 }
 
@@ -236,6 +241,11 @@ impl fmt::Display for TicTacToe {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_position_is_six_bytes() {
+        assert_eq!(std::mem::size_of::<TicTacToe>(), 6);
+    }
 
     #[test]
     fn lines_are_the_eight_triples() {
