@@ -58,7 +58,9 @@
 #![deny(missing_docs)]
 
 // ---- modules of optim-a (sgd, linear model, cem, test functions, parallel) ----
+pub mod linear_model;
 pub mod parallel;
+pub mod sgd;
 pub mod test_functions;
 // ---- end of optim-a modules ----
 
@@ -66,7 +68,9 @@ pub mod test_functions;
 // ---- end of optim-b modules ----
 
 // ---- re-exports of optim-a ----
+pub use linear_model::{LinearModel, SquaredLoss};
 pub use parallel::Parallel;
+pub use sgd::{FullBatch, LearningRate, Method, Reduction, Sampling, Sgd, SgdConfig};
 // ---- end of optim-a re-exports ----
 
 // ---- re-exports of optim-b: add `pub use` lines below ----
