@@ -58,6 +58,7 @@
 #![deny(missing_docs)]
 
 // ---- modules of optim-a (sgd, linear model, cem, test functions, parallel) ----
+pub mod cem;
 pub mod linear_model;
 pub mod parallel;
 pub mod sgd;
@@ -68,6 +69,7 @@ pub mod test_functions;
 // ---- end of optim-b modules ----
 
 // ---- re-exports of optim-a ----
+pub use cem::{BoundHandling, Cem, CemConfig, CemSolution, Covariance, Elites};
 pub use linear_model::{LinearModel, SquaredLoss};
 pub use parallel::Parallel;
 pub use sgd::{FullBatch, LearningRate, Method, Reduction, Sampling, Sgd, SgdConfig};
