@@ -14,18 +14,19 @@
 //!
 //! ## The methods
 //!
-//! - **Stochastic gradient descent** (`sgd`): `theta <- theta - eta_t g_t` with
-//!   `g_t` the gradient of the loss on a mini-batch, plus momentum
+//! - **Stochastic gradient descent** ([`sgd`], [`Sgd`]): `theta <- theta - eta_t g_t`
+//!   with `g_t` the gradient of the loss on a mini-batch, plus momentum
 //!   (`v <- beta v + g`, `theta <- theta - eta v`) and Adam (bias-corrected running
 //!   moments `m`, `v` of the gradient, `theta <- theta - eta m_hat / (sqrt(v_hat) + eps)`).
-//!   The `LinearModel` `y = W [1, x]` with its squared loss over a
-//!   [`Dataset`](mbrl_core::data::Dataset) makes fitting a transition model
-//!   `s' = w0 + w1 s + w2 a` a few lines.
-//! - **Cross-entropy method** (`cem`): sample `x_i ~ N(mu, diag(sigma^2))`, keep the
-//!   `K` cheapest (the elites), refit `mu`, `sigma` to them, smooth
-//!   (`mu <- alpha mu_old + (1 - alpha) mu_elite`), repeat (Rubinstein & Kroese 2004).
-//!   Full covariance, quantile elites, a spread floor, box bounds and iCEM elite keeping
-//!   are options.
+//!   The [`LinearModel`] `y = W [1, x]` with its squared loss over a
+//!   [`Dataset`](mbrl_core::data::Dataset) ([`linear_model`]) makes fitting a transition
+//!   model `s' = w0 + w1 s + w2 a` a few lines. [`FullBatch`] runs the same solver on any
+//!   [`Gradient`](mbrl_core::optim::Gradient) objective.
+//! - **Cross-entropy method** ([`cem`], [`Cem`]): sample `x_i ~ N(mu, diag(sigma^2))`,
+//!   keep the `K` cheapest (the elites), refit `mu`, `sigma` to them, smooth
+//!   (`mu <- alpha mu_old + (1 - alpha) mu_elite`, the same for `sigma`), repeat
+//!   (Rubinstein & Kroese 2004). Full covariance, quantile elites, a spread floor, box
+//!   bounds (clipping or a truncated normal) and iCEM elite keeping are options.
 //! - **Simulated annealing** and **generalized annealing** (`anneal`): Metropolis
 //!   acceptance `P(accept) = min(1, exp(-(f' - f) / T))` under a cooling schedule `T_k`.
 //! - **Evolutionary algorithms** (`evolution`): a real-valued genetic algorithm and
@@ -46,12 +47,43 @@
 //!
 //! ## Example
 //!
-//! ```
-//! use mbrl_core::optim::Objective;
-//! use mbrl_optim::test_functions::{Rastrigin, TestFunction};
+//! Learn a model of `s' = s + 0.5 a + noise` from data by SGD, then plan the action that
+//! brings the state from 0 to 2 with CEM on the learned model:
 //!
-//! let f = Rastrigin::new(2).unwrap();
-//! assert_eq!(f.cost(&f.minimizer()), 0.0);
+//! ```
+//! use mbrl_core::data::Dataset;
+//! use mbrl_core::optim::{AskTell, Stop, from_fn, minimize};
+//! use mbrl_core::seed::rng_from_seed;
+//! use mbrl_optim::{Cem, CemConfig, LearningRate, LinearModel, Method, Sgd, SgdConfig};
+//! use rand::RngExt;
+//!
+//! let mut rng = rng_from_seed(0);
+//! // 200 transitions (s, a) -> s'.
+//! let (mut inputs, mut targets) = (Vec::new(), Vec::new());
+//! for _ in 0..200 {
+//!     let (s, a): (f64, f64) = (rng.random_range(-2.0..2.0), rng.random_range(-1.0..1.0));
+//!     inputs.extend([s, a]);
+//!     targets.push(s + 0.5 * a + 0.01 * rng.random_range(-1.0..1.0));
+//! }
+//! let data = Dataset::new(inputs, targets, 2, 1).unwrap();
+//!
+//! // Fit s' = w0 + w1 s + w2 a by mini-batch Adam.
+//! let config = SgdConfig {
+//!     learning_rate: LearningRate::Exponential { initial: 0.05, gamma: 0.999 },
+//!     method: Method::adam(),
+//!     ..SgdConfig::default()
+//! };
+//! let mut sgd = Sgd::new(config, &[0.0; 3]).unwrap();
+//! let loss = LinearModel::squared_loss(&data);
+//! let fit = minimize(&mut sgd, &loss, &Stop::new().max_iterations(300), &mut rng).unwrap();
+//! let model = LinearModel::from_params(2, 1, fit.solution).unwrap();
+//! assert!((model.weights(0)[1] - 0.5).abs() < 0.01);
+//!
+//! // Plan: the action a minimising (model(s = 0, a) - 2)^2.
+//! let cost = from_fn(1, |a: &[f64]| (model.predict(&[0.0, a[0]]).unwrap()[0] - 2.0).powi(2));
+//! let mut cem = Cem::new(CemConfig::default(), &[0.0], &[2.0]).unwrap();
+//! minimize(&mut cem, &cost, &Stop::new().max_iterations(30), &mut rng).unwrap();
+//! assert!((cem.mean()[0] - 4.0).abs() < 0.05);
 //! ```
 
 #![forbid(unsafe_code)]
