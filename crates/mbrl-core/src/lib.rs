@@ -38,7 +38,8 @@
 //!   methods in ask-and-tell form ([`optim::AskTell`]) with warm start; any iterative
 //!   [`optim::Minimizer`] driven by [`optim::minimize`] with stopping rules and an
 //!   observer; [`lbfgs`], a box-constrained L-BFGS shared by the crates that need a local
-//!   quasi-Newton step (Gaussian-process fitting, generalized annealing).
+//!   quasi-Newton step (Gaussian-process fitting, generalized annealing); [`descent`], the
+//!   gradient step rules (momentum, Adam) shared by SGD and neural-network training.
 //! - **Policies** ([`policy`]): `act(state) -> action`; planners are policies.
 //! - **Experience** ([`replay`]): transitions, a ring replay buffer, and the dataset of a
 //!   dynamics model.
@@ -72,6 +73,7 @@
 
 pub mod control;
 pub mod data;
+pub mod descent;
 pub mod error;
 pub mod game;
 pub mod lbfgs;
