@@ -95,6 +95,11 @@ pub mod linear_model;
 pub mod parallel;
 pub mod sgd;
 pub mod test_functions;
+
+/// The examples of `README.md`, run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
 // ---- end of optim-a modules ----
 
 // ---- modules of optim-b (anneal, evolution): add `pub mod` lines below ----
