@@ -358,7 +358,7 @@ impl<G: Game, E: Evaluator<G>> SearchTree<G, E> {
                 break;
             }
             if let Some(d) = deadline
-                && done % 16 == 0
+                && done.is_multiple_of(16)
                 && Instant::now() >= d
             {
                 break;
@@ -600,6 +600,7 @@ pub struct Mcts<G: Game, E = RandomRollout<<G as Game>::Move>> {
     trees: Vec<SearchTree<G, E>>,
     result: SearchResult<G::Move>,
     moves: Vec<G::Move>,
+    pv: Vec<NodeId>,
 }
 
 impl<G> Mcts<G>
@@ -638,6 +639,7 @@ where
             trees,
             result: SearchResult::empty(),
             moves: Vec::new(),
+            pv: Vec::new(),
         })
     }
 
@@ -781,7 +783,8 @@ where
         }
         if let Some((i, c, _)) = best_tree {
             let tree = &self.trees[i].tree;
-            for id in tree.principal_variation(c) {
+            tree.principal_variation_into(c, &mut self.pv);
+            for &id in &self.pv {
                 if let Some(mv) = *tree.node(id).label() {
                     result.pv.push(mv);
                 }

@@ -507,7 +507,7 @@ where
                 break;
             }
             if let Some(d) = deadline
-                && done % 16 == 0
+                && done.is_multiple_of(16)
                 && Instant::now() >= d
             {
                 break;

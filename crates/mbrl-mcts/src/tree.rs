@@ -319,6 +319,14 @@ impl<L> Tree<L> {
     /// child while it has been visited, as node ids (without `from`).
     pub fn principal_variation(&self, from: NodeId) -> Vec<NodeId> {
         let mut out = Vec::new();
+        self.principal_variation_into(from, &mut out);
+        out
+    }
+
+    /// [`Tree::principal_variation`] into a caller's buffer (cleared first), so that
+    /// nothing is allocated once the buffer has grown.
+    pub fn principal_variation_into(&self, from: NodeId, out: &mut Vec<NodeId>) {
+        out.clear();
         let mut id = from;
         while let Some(c) = self.most_visited_child(id) {
             if self.node(c).n == 0 {
@@ -327,7 +335,6 @@ impl<L> Tree<L> {
             out.push(c);
             id = c;
         }
-        out
     }
 
     /// Makes `new_root` the root: keeps its subtree, drops every other node, and

@@ -74,7 +74,7 @@ fn match_up(
 }
 
 fn vs_random_1000(config: MctsConfig, seed: u64) {
-    let (w, d, l) = match_up(&config, Player::First, 500, seed, |g, r| random_move(g, r));
+    let (w, d, l) = match_up(&config, Player::First, 500, seed, random_move);
     println!("as X vs random, 1000 simulations: {w} wins, {d} draws, {l} losses of 500");
     assert!(w >= 475 && l == 0, "as X: {w} / {d} / {l}");
     let (w, d, l) = match_up(&config, Player::Second, 500, seed + 1, |g, r| {
@@ -85,7 +85,7 @@ fn vs_random_1000(config: MctsConfig, seed: u64) {
 }
 
 fn vs_random_3200_as_o(config: MctsConfig, seed: u64) {
-    let (w, d, l) = match_up(&config, Player::Second, 500, seed, |g, r| random_move(g, r));
+    let (w, d, l) = match_up(&config, Player::Second, 500, seed, random_move);
     println!("as O vs random, 3200 simulations: {w} wins, {d} draws, {l} losses of 500");
     assert_eq!(l, 0, "as O: {w} / {d} / {l}");
 }
