@@ -1,0 +1,361 @@
+//! Planning noise: a fast generator seeded from the caller's, and standard normals by the
+//! ziggurat method.
+//!
+//! A shooting planner draws `population x horizon x action_dim` normals per iteration
+//! (50,000 per plan for the benchmark problem of this crate), and drawing them is the
+//! largest single cost of a plan. Two things make it cheap:
+//!
+//! - **The generator.** [`NoiseRng`] is xoshiro256++ (Blackman & Vigna, *Scrambled linear
+//!   pseudorandom number generators*, ACM TOMS 2021): 256 bits of state, a period of
+//!   `2^256 - 1`, and a few shifts, rotations and additions per 64-bit output, several
+//!   times cheaper than ChaCha8. It is *not* a cryptographic generator and is not meant to
+//!   replace the workspace's [`SeedRng`](mbrl_core::seed::SeedRng): every `NoiseRng` is
+//!   seeded from the caller's generator ([`NoiseRng::from_rng`]) at the start of a block of
+//!   work, so the seed of the run still decides every draw and parallel blocks each get
+//!   their own stream.
+//! - **The normal.** [`NoiseRng::standard_normal`] is the 256-layer ziggurat of Marsaglia
+//!   & Tsang (*The ziggurat method for generating random variables*, J. Stat. Softw.
+//!   2000), as in `rand_distr`: one 64-bit draw gives the layer `i` (8 bits) and a
+//!   uniform `u in [-1, 1)` (52 bits); `x = u x_i` is returned at once when
+//!   `|x| < x_{i+1}` (98.8% of draws), otherwise the wedge is tested against the density
+//!   `exp(-x^2/2)`, and the base layer samples the tail beyond `r = 3.6542` with
+//!   Marsaglia's exponential method.
+//!
+//! ```
+//! use mbrl_mpc::noise::NoiseRng;
+//!
+//! let mut caller = mbrl_core::seed::rng_from_seed(7);
+//! let mut noise = NoiseRng::from_rng(&mut caller);
+//! let mut z = vec![0.0; 100_000];
+//! noise.fill_standard_normal(&mut z);
+//! let mean = z.iter().sum::<f64>() / z.len() as f64;
+//! let var = z.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / z.len() as f64;
+//! assert!(mean.abs() < 0.01 && (var - 1.0).abs() < 0.01);
+//!
+//! // Same caller seed, same noise.
+//! let mut again = NoiseRng::from_rng(&mut mbrl_core::seed::rng_from_seed(7));
+//! assert_eq!(again.standard_normal(), z[0]);
+//! ```
+
+use std::convert::Infallible;
+use std::sync::LazyLock;
+
+use rand::{Rng, TryRng};
+
+/// The xoshiro256++ generator, for planning noise; see the [module docs](self).
+///
+/// It implements [`rand::Rng`], so it can be passed wherever a generator is expected (a
+/// [`SampledDynamics`](mbrl_core::control::SampledDynamics) model's noise, say).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NoiseRng {
+    s: [u64; 4],
+}
+
+/// One step of SplitMix64, the recommended way to expand a 64-bit seed into xoshiro state.
+#[inline]
+fn splitmix64(state: &mut u64) -> u64 {
+    *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
+    let mut z = *state;
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+impl NoiseRng {
+    /// A generator from a 64-bit seed (expanded with SplitMix64, so every seed, 0
+    /// included, gives a valid non-zero state).
+    pub fn seed_from_u64(seed: u64) -> Self {
+        let mut state = seed;
+        let s = [
+            splitmix64(&mut state),
+            splitmix64(&mut state),
+            splitmix64(&mut state),
+            splitmix64(&mut state),
+        ];
+        // SplitMix64 is a bijection of a counter, so four consecutive outputs are never
+        // all zero; the guard documents the invariant xoshiro needs.
+        debug_assert!(s.iter().any(|&w| w != 0));
+        NoiseRng { s }
+    }
+
+    /// A generator seeded with one `u64` drawn from `rng`.
+    pub fn from_rng<R: Rng + ?Sized>(rng: &mut R) -> Self {
+        NoiseRng::seed_from_u64(rng.next_u64())
+    }
+
+    /// The next 64 random bits.
+    #[inline(always)]
+    pub fn next_bits(&mut self) -> u64 {
+        let s = &mut self.s;
+        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
+        let t = s[1] << 17;
+        s[2] ^= s[0];
+        s[3] ^= s[1];
+        s[1] ^= s[2];
+        s[0] ^= s[3];
+        s[2] ^= t;
+        s[3] = s[3].rotate_left(45);
+        result
+    }
+
+    /// A uniform draw from the open interval `(0, 1)` (53 bits).
+    #[inline]
+    pub fn open01(&mut self) -> f64 {
+        ((self.next_bits() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A uniform draw from `[0, 1)` (53 bits).
+    #[inline]
+    pub fn uniform01(&mut self) -> f64 {
+        (self.next_bits() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// A uniform index in `0..n` (`n >= 1`), by Lemire's multiply-shift (bias below
+    /// `n / 2^64`, far below anything a planner can see).
+    #[inline]
+    pub fn index(&mut self, n: usize) -> usize {
+        ((self.next_bits() as u128 * n as u128) >> 64) as usize
+    }
+
+    /// A standard normal draw (ziggurat).
+    #[inline]
+    pub fn standard_normal(&mut self) -> f64 {
+        standard_normal_with(self, &ZIGGURAT)
+    }
+
+    /// Fills `out` with independent standard normal draws.
+    pub fn fill_standard_normal(&mut self, out: &mut [f64]) {
+        let z = &*ZIGGURAT;
+        for v in out {
+            *v = standard_normal_with(self, z);
+        }
+    }
+
+    /// Fills `out[j] = mean[j] + std[j] * z_j` for one row, `z_j` standard normal: the
+    /// inner loop of Gaussian shooting. The three slices have the same length.
+    #[inline]
+    pub fn fill_gaussian_row(&mut self, mean: &[f64], std: &[f64], out: &mut [f64]) {
+        let z = &*ZIGGURAT;
+        for ((o, &m), &s) in out.iter_mut().zip(mean).zip(std) {
+            *o = m + s * standard_normal_with(self, z);
+        }
+    }
+}
+
+impl TryRng for NoiseRng {
+    type Error = Infallible;
+
+    #[inline]
+    fn try_next_u32(&mut self) -> Result<u32, Infallible> {
+        Ok((self.next_bits() >> 32) as u32)
+    }
+
+    #[inline]
+    fn try_next_u64(&mut self) -> Result<u64, Infallible> {
+        Ok(self.next_bits())
+    }
+
+    fn try_fill_bytes(&mut self, dst: &mut [u8]) -> Result<(), Infallible> {
+        let mut chunks = dst.chunks_exact_mut(8);
+        for c in &mut chunks {
+            c.copy_from_slice(&self.next_bits().to_le_bytes());
+        }
+        let rest = chunks.into_remainder();
+        if !rest.is_empty() {
+            let bytes = self.next_bits().to_le_bytes();
+            rest.copy_from_slice(&bytes[..rest.len()]);
+        }
+        Ok(())
+    }
+}
+
+/// The ziggurat of the standard normal: layer edges `x` and densities `f(x) = exp(-x^2/2)`.
+pub(crate) struct Ziggurat {
+    x: [f64; 257],
+    f: [f64; 257],
+}
+
+/// `r`, the start of the tail (256 layers).
+const ZIG_R: f64 = 3.654_152_885_361_008_8;
+/// `v`, the area of every layer under the unnormalised density.
+const ZIG_V: f64 = 0.004_928_673_233_99;
+
+impl Ziggurat {
+    fn new() -> Self {
+        let pdf = |x: f64| (-0.5 * x * x).exp();
+        let mut x = [0.0; 257];
+        x[0] = ZIG_V / pdf(ZIG_R);
+        x[1] = ZIG_R;
+        for i in 2..256 {
+            x[i] = (-2.0 * (ZIG_V / x[i - 1] + pdf(x[i - 1])).ln()).sqrt();
+        }
+        x[256] = 0.0;
+        let mut f = [0.0; 257];
+        for i in 0..257 {
+            f[i] = pdf(x[i]);
+        }
+        Ziggurat { x, f }
+    }
+}
+
+pub(crate) static ZIGGURAT: LazyLock<Ziggurat> = LazyLock::new(Ziggurat::new);
+
+#[inline(always)]
+pub(crate) fn standard_normal_with(rng: &mut NoiseRng, z: &Ziggurat) -> f64 {
+    let bits = rng.next_bits();
+    let i = (bits & 0xff) as usize;
+    // 52 high bits as a float in [2, 4), minus 3: a uniform in [-1, 1).
+    let u = f64::from_bits((bits >> 12) | 0x4000_0000_0000_0000) - 3.0;
+    let x = u * z.x[i];
+    if x.abs() < z.x[i + 1] {
+        return x;
+    }
+    slow_normal(rng, z, i, u, x)
+}
+
+/// The rare cases of the ziggurat (1.2% of draws): the tail and the wedges.
+#[cold]
+#[inline(never)]
+fn slow_normal(rng: &mut NoiseRng, z: &Ziggurat, mut i: usize, mut u: f64, mut x: f64) -> f64 {
+    loop {
+        if i == 0 {
+            // The tail beyond r (Marsaglia 1964): x = -ln(U1)/r, y = -ln(U2), accept when
+            // 2y >= x^2; the sample is r + x with the sign of u.
+            loop {
+                let xt = -rng.open01().ln() / ZIG_R;
+                let yt = -rng.open01().ln();
+                if 2.0 * yt >= xt * xt {
+                    return if u < 0.0 { -(ZIG_R + xt) } else { ZIG_R + xt };
+                }
+            }
+        }
+        if z.f[i + 1] + (z.f[i] - z.f[i + 1]) * rng.uniform01() < (-0.5 * x * x).exp() {
+            return x;
+        }
+        let bits = rng.next_bits();
+        i = (bits & 0xff) as usize;
+        u = f64::from_bits((bits >> 12) | 0x4000_0000_0000_0000) - 3.0;
+        x = u * z.x[i];
+        if x.abs() < z.x[i + 1] {
+            return x;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    #[test]
+    fn xoshiro_matches_the_reference_stream() {
+        // The first outputs of the reference C implementation (xoshiro256plusplus.c)
+        // from the state s = [1, 2, 3, 4].
+        let mut g = NoiseRng { s: [1, 2, 3, 4] };
+        let expected: [u64; 10] = [
+            41943041,
+            58720359,
+            3588806011781223,
+            3591011842654386,
+            9228616714210784205,
+            9973669472204895162,
+            14011001112246962877,
+            12406186145184390807,
+            15849039046786891736,
+            10450023813501588000,
+        ];
+        for e in expected {
+            assert_eq!(g.next_bits(), e);
+        }
+    }
+
+    #[test]
+    fn seeding_is_deterministic_and_streams_differ() {
+        let a: Vec<u64> = {
+            let mut g = NoiseRng::seed_from_u64(0);
+            (0..4).map(|_| g.next_bits()).collect()
+        };
+        let b: Vec<u64> = {
+            let mut g = NoiseRng::seed_from_u64(0);
+            (0..4).map(|_| g.next_bits()).collect()
+        };
+        let c: Vec<u64> = {
+            let mut g = NoiseRng::seed_from_u64(1);
+            (0..4).map(|_| g.next_bits()).collect()
+        };
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+    }
+
+    #[test]
+    fn ziggurat_layers_have_equal_area() {
+        let z = Ziggurat::new();
+        // Each layer i >= 1 is the rectangle x_i * (f(x_{i+1}) - f(x_i)) of area v; the
+        // last edge is 0 with f = 1.
+        for i in 1..255 {
+            let area = z.x[i] * (z.f[i + 1] - z.f[i]);
+            assert!((area - ZIG_V).abs() < 1e-12, "layer {i}: {area}");
+        }
+        assert!(z.x[255] > 0.0 && z.x[255] < 0.3, "{}", z.x[255]);
+    }
+
+    /// Two-sample Kolmogorov-Smirnov statistic of sorted samples.
+    fn ks(a: &[f64], b: &[f64]) -> f64 {
+        let (mut i, mut j, mut d) = (0, 0, 0.0f64);
+        while i < a.len() && j < b.len() {
+            if a[i] <= b[j] {
+                i += 1;
+            } else {
+                j += 1;
+            }
+            d = d.max((i as f64 / a.len() as f64 - j as f64 / b.len() as f64).abs());
+        }
+        d
+    }
+
+    #[test]
+    fn normals_match_rand_distr_in_distribution_and_moments() {
+        let n = 400_000;
+        let mut g = NoiseRng::seed_from_u64(11);
+        let mut ours = vec![0.0; n];
+        g.fill_standard_normal(&mut ours);
+        let mut reference_rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        let mut theirs: Vec<f64> = (0..n)
+            .map(|_| StandardNormal.sample(&mut reference_rng))
+            .collect();
+        let nf = n as f64;
+        let m1 = ours.iter().sum::<f64>() / nf;
+        let m2 = ours.iter().map(|x| x * x).sum::<f64>() / nf;
+        let m4 = ours.iter().map(|x| x.powi(4)).sum::<f64>() / nf;
+        // Standard errors: 1/sqrt(n) = 0.0016 for the mean, sqrt(2/n) = 0.0022 for the
+        // second moment, sqrt(96/n) = 0.015 for the fourth (E z^8 - 9 = 96).
+        assert!(m1.abs() < 0.008, "mean {m1}");
+        assert!((m2 - 1.0).abs() < 0.011, "variance {m2}");
+        assert!((m4 - 3.0).abs() < 0.075, "fourth moment {m4}");
+        // The tail beyond r = 3.654 has probability 2.58e-4 (both sides): about 103
+        // draws; the tail sampler is exercised and its rate is right.
+        let tail = ours.iter().filter(|x| x.abs() > ZIG_R).count() as f64;
+        assert!((tail - 103.3).abs() < 5.0 * 103.3f64.sqrt(), "tail {tail}");
+        ours.sort_by(f64::total_cmp);
+        theirs.sort_by(f64::total_cmp);
+        // KS critical value at alpha = 0.001 for two samples of n: 1.95 sqrt(2/n).
+        let d = ks(&ours, &theirs);
+        assert!(d < 1.95 * (2.0 / nf).sqrt(), "KS distance {d}");
+    }
+
+    #[test]
+    fn uniform_helpers_stay_in_range() {
+        let mut g = NoiseRng::seed_from_u64(3);
+        for _ in 0..10_000 {
+            let u = g.open01();
+            assert!(u > 0.0 && u < 1.0);
+            let v = g.uniform01();
+            assert!((0.0..1.0).contains(&v));
+            assert!(g.index(7) < 7);
+        }
+        let mut bytes = [0u8; 13];
+        g.try_fill_bytes(&mut bytes).unwrap();
+        assert!(bytes.iter().any(|&b| b != 0));
+    }
+}
