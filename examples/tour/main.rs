@@ -10,11 +10,15 @@
 mod common;
 #[path = "../parts/envs.rs"]
 mod envs;
+#[path = "../parts/sgd.rs"]
+mod sgd;
+#[path = "../parts/cem.rs"]
+mod cem;
 
 fn main() {
     let args = common::Args::parse();
     let start = std::time::Instant::now();
-    let sections = vec![envs::run(&args)];
+    let sections = vec![sgd::run(&args), cem::run(&args), envs::run(&args)];
     common::emit(&args, &sections);
     if !args.json {
         println!(
