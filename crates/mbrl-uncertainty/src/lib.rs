@@ -70,6 +70,10 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod blr;
+pub mod ensemble;
+pub mod explore;
+pub mod features;
 pub mod gp;
 mod linalg;
 pub mod normalize;

@@ -4,7 +4,7 @@
 use mbrl_core::data::Dataset;
 use mbrl_core::error::{check_all_finite, check_at_least, check_dim, check_non_negative};
 use mbrl_core::lbfgs::LbfgsConfig;
-use mbrl_core::model::{ProbabilisticRegressor, Regressor};
+use mbrl_core::model::{Predictive, ProbabilisticRegressor, Regressor};
 use mbrl_core::{Error, Result};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -670,14 +670,45 @@ impl<K: Kernel> Regressor for GaussianProcess<K> {
                 m: k,
                 diag_add: self.config.fixed_noise,
             };
+            // Extra diagonal beyond `fixed_noise` when `K` is singular at the starting
+            // hyperparameters (duplicate inputs without noise): found once, then kept
+            // fixed during fitting so that the objective stays smooth.
+            let mut base_jitter = 0.0;
             let mut report = if self.config.optimize {
-                lml::optimize(
+                let first = lml::optimize(
                     &mut kernel,
                     &pb,
                     self.config.restarts,
                     &self.config.optimizer,
                     rng,
-                )?
+                );
+                match first {
+                    Ok(r) => r,
+                    Err(Error::Numerical(_)) => {
+                        let (_, jitter) = factor_with_jitter(
+                            &kernel,
+                            &x,
+                            n,
+                            d,
+                            self.config.fixed_noise,
+                            self.config.max_jitter,
+                            &mut scratch,
+                        )?;
+                        base_jitter = jitter;
+                        let pb = Problem {
+                            diag_add: self.config.fixed_noise + jitter,
+                            ..pb
+                        };
+                        lml::optimize(
+                            &mut kernel,
+                            &pb,
+                            self.config.restarts,
+                            &self.config.optimizer,
+                            rng,
+                        )?
+                    }
+                    Err(e) => return Err(e),
+                }
             } else {
                 FitReport {
                     log_marginal_likelihood: f64::NAN,
@@ -694,10 +725,11 @@ impl<K: Kernel> Regressor for GaussianProcess<K> {
                 &x,
                 n,
                 d,
-                self.config.fixed_noise,
+                self.config.fixed_noise + base_jitter,
                 self.config.max_jitter,
                 &mut scratch,
             )?;
+            let jitter = jitter + base_jitter;
             let mut alpha = y.clone();
             linalg::cholesky_solve(&chol, n, &mut alpha, k);
             report.jitter = jitter;
@@ -736,6 +768,14 @@ impl<K: Kernel> Regressor for GaussianProcess<K> {
     fn predict_into(&self, inputs: &[f64], mean: &mut [f64]) -> Result<()> {
         self.predict_impl(inputs, mean, VarOut::None)
     }
+
+    fn predict(&self, input: &[f64]) -> Result<Vec<f64>> {
+        let f = self.fitted()?;
+        check_dim("input", f.d, input.len())?;
+        let mut mean = vec![0.0; f.m];
+        self.predict_impl(input, &mut mean, VarOut::None)?;
+        Ok(mean)
+    }
 }
 
 impl<K: Kernel> ProbabilisticRegressor for GaussianProcess<K> {
@@ -747,6 +787,22 @@ impl<K: Kernel> ProbabilisticRegressor for GaussianProcess<K> {
         aleatoric: &mut [f64],
     ) -> Result<()> {
         self.predict_impl(inputs, mean, VarOut::Split(epistemic, aleatoric))
+    }
+
+    fn predict_distribution(&self, input: &[f64]) -> Result<Predictive> {
+        let f = self.fitted()?;
+        check_dim("input", f.d, input.len())?;
+        let mut p = Predictive {
+            mean: vec![0.0; f.m],
+            epistemic: vec![0.0; f.m],
+            aleatoric: vec![0.0; f.m],
+        };
+        self.predict_impl(
+            input,
+            &mut p.mean,
+            VarOut::Split(&mut p.epistemic, &mut p.aleatoric),
+        )?;
+        Ok(p)
     }
 
     fn predict_member_into(
