@@ -76,4 +76,5 @@ pub mod explore;
 pub mod features;
 pub mod gp;
 mod linalg;
+pub mod nn;
 pub mod normalize;
