@@ -103,6 +103,9 @@ pub struct ReadmeDoctests;
 // ---- end of optim-a modules ----
 
 // ---- modules of optim-b (anneal, evolution): add `pub mod` lines below ----
+pub mod anneal;
+pub mod evolution;
+pub mod generalized_annealing;
 // ---- end of optim-b modules ----
 
 // ---- re-exports of optim-a ----
@@ -113,4 +116,10 @@ pub use sgd::{FullBatch, LearningRate, Method, Reduction, Sampling, Sgd, SgdConf
 // ---- end of optim-a re-exports ----
 
 // ---- re-exports of optim-b: add `pub use` lines below ----
+pub use anneal::{
+    AnnealConfig, Cooling, GaussianAnnealing, GaussianConfig, Neighbour, Restart,
+    SimulatedAnnealing,
+};
+pub use evolution::{Cmaes, CmaesConfig, Crossover, GaConfig, GeneticAlgorithm, Ipop};
+pub use generalized_annealing::{FiniteDifference, GeneralizedAnnealing, GsaConfig};
 // ---- end of optim-b re-exports ----
