@@ -447,6 +447,14 @@ impl Regressor for Pnn {
     fn predict_into(&self, inputs: &[f64], mean: &mut [f64]) -> Result<()> {
         self.predict_pooled(inputs, mean, None)
     }
+
+    fn predict(&self, input: &[f64]) -> Result<Vec<f64>> {
+        let f = self.fitted()?;
+        check_dim("input", f.layout.input_dim(), input.len())?;
+        let mut mean = vec![0.0; f.layout.output_dim()];
+        self.predict_into(input, &mut mean)?;
+        Ok(mean)
+    }
 }
 
 impl ProbabilisticRegressor for Pnn {
@@ -481,5 +489,18 @@ impl ProbabilisticRegressor for Pnn {
             ));
         }
         self.predict_pooled(inputs, mean, Some(("variance", variance)))
+    }
+
+    fn predict_distribution(&self, input: &[f64]) -> Result<mbrl_core::model::Predictive> {
+        let f = self.fitted()?;
+        check_dim("input", f.layout.input_dim(), input.len())?;
+        let k = f.layout.output_dim();
+        let mut p = mbrl_core::model::Predictive {
+            mean: vec![0.0; k],
+            epistemic: vec![0.0; k],
+            aleatoric: vec![0.0; k],
+        };
+        self.predict_var_into(input, &mut p.mean, &mut p.epistemic, &mut p.aleatoric)?;
+        Ok(p)
     }
 }
