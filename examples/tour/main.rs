@@ -14,11 +14,18 @@ mod envs;
 mod sgd;
 #[path = "../parts/cem.rs"]
 mod cem;
+#[path = "../parts/dyna.rs"]
+mod dyna;
 
 fn main() {
     let args = common::Args::parse();
     let start = std::time::Instant::now();
-    let sections = vec![sgd::run(&args), cem::run(&args), envs::run(&args)];
+    let sections = vec![
+        sgd::run(&args),
+        cem::run(&args),
+        envs::run(&args),
+        dyna::run(&args),
+    ];
     common::emit(&args, &sections);
     if !args.json {
         println!(

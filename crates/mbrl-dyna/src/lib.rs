@@ -82,3 +82,8 @@ pub use model::{DeterministicModel, Model, SampleModel};
 pub use prioritized_sweeping::{PrioritizedSweeping, PrioritizedSweepingConfig};
 pub use queue::PriorityQueue;
 pub use table::QTable;
+
+/// The README's example, run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
