@@ -162,8 +162,8 @@ pub struct CemConfig {
     /// What is returned. Default [`CemSolution::BestSeen`].
     pub solution: CemSolution,
     /// [`Minimizer::converged`] holds once every standard deviation is at or below this
-    /// (and above `min_std`'s reach: with a floor above it the search never converges).
-    /// Default `1e-12`.
+    /// (with a `min_std` above it, the search never converges by this test). Default
+    /// `1e-12`.
     pub std_tolerance: f64,
 }
 
