@@ -14,6 +14,8 @@ mod envs;
 mod sgd;
 #[path = "../parts/cem.rs"]
 mod cem;
+#[path = "../parts/gp.rs"]
+mod gp;
 #[path = "../parts/dyna.rs"]
 mod dyna;
 
@@ -24,6 +26,7 @@ fn main() {
         sgd::run(&args),
         cem::run(&args),
         envs::run(&args),
+        gp::run(&args),
         dyna::run(&args),
     ];
     common::emit(&args, &sections);

@@ -76,5 +76,9 @@ pub mod explore;
 pub mod features;
 pub mod gp;
 mod linalg;
-pub mod nn;
 pub mod normalize;
+
+/// The README's example, compiled and run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+struct ReadmeDoctests;
