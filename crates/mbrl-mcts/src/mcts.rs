@@ -23,6 +23,10 @@
 //!        N(x) <- N(x) + 1,   W(x) <- W(x) + g_x,   g_leaf = 1 - v,   g_parent = 1 - g_child.
 //!    ```
 //!
+//! Before the first simulation, the root is evaluated ([`SearchTree::prepare_root`]: its
+//! legal moves, and its priors if the evaluator gives them) without a visit, so that
+//! every simulation adds a node below the root.
+//!
 //! A search ([`Mcts::search`]) runs simulations until the budget is spent (a number of
 //! simulations, a wall-clock time; a cap on nodes bounds the memory), then plays the most
 //! visited root move (or samples one with a temperature). Between moves the subtree of
@@ -329,9 +333,28 @@ impl<G: Game, E: Evaluator<G>> SearchTree<G, E> {
         Ok(leaf)
     }
 
-    /// Runs up to `simulations` simulations (fewer if `deadline` passes first), mixing
-    /// the configured root noise into the root priors once the root is evaluated.
-    /// Returns the number run.
+    /// Evaluates the root position if it has not been evaluated yet: counts its legal
+    /// moves and, with an evaluator that gives priors, creates its children. The value
+    /// is not backed up and no visit is counted, so that every simulation that follows
+    /// adds a node below the root (as in the textbook algorithm). [`SearchTree::run`]
+    /// calls it first; without it, the first simulation ends at the root.
+    ///
+    /// # Errors
+    /// No root was set; an evaluator error.
+    pub fn prepare_root<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<()> {
+        if self.tree.node(ROOT).is_evaluated() {
+            return Ok(());
+        }
+        let Some(root) = self.root_state.clone() else {
+            return Err(Error::invalid("root", "none", "call `set_root` first"));
+        };
+        self.simulate(ROOT, &root, rng)?;
+        Ok(())
+    }
+
+    /// Runs up to `simulations` simulations (fewer if `deadline` passes first), after
+    /// [`SearchTree::prepare_root`] and, when configured, mixing root noise into the
+    /// root priors. Returns the number run.
     ///
     /// # Errors
     /// As [`SearchTree::simulation`].
@@ -345,10 +368,7 @@ impl<G: Game, E: Evaluator<G>> SearchTree<G, E> {
         if simulations == 0 {
             return Ok(0);
         }
-        if self.tree.node(ROOT).visits() == 0 {
-            self.simulation(rng)?;
-            done += 1;
-        }
+        self.prepare_root(rng)?;
         if let Some(noise) = self.settings.noise {
             self.complete_root();
             self.noise.mix(&mut self.tree, ROOT, &noise, rng);

@@ -478,8 +478,27 @@ where
         Ok(end)
     }
 
-    /// Runs up to `simulations` simulations (fewer if `deadline` passes first), with the
-    /// configured root noise. Returns the number run.
+    /// Evaluates the root state if it has not been evaluated yet (its legal actions,
+    /// and its action nodes when the evaluator gives priors), without backing up a
+    /// value; see [`SearchTree::prepare_root`](crate::SearchTree::prepare_root).
+    ///
+    /// # Errors
+    /// No root was set; an evaluator error.
+    pub fn prepare_root<R: Rng + ?Sized>(&mut self, mdp: &M, rng: &mut R) -> Result<()> {
+        if !self.has_root {
+            return Err(Error::invalid("root", "none", "call `set_root` first"));
+        }
+        if self.tree.node(ROOT).is_evaluated() {
+            return Ok(());
+        }
+        self.depth = 0;
+        self.simulate(ROOT, mdp, rng)?;
+        Ok(())
+    }
+
+    /// Runs up to `simulations` simulations (fewer if `deadline` passes first), after
+    /// [`MdpSearchTree::prepare_root`] and with the configured root noise. Returns the
+    /// number run.
     ///
     /// # Errors
     /// As [`MdpSearchTree::simulation`].
@@ -494,10 +513,7 @@ where
         if simulations == 0 {
             return Ok(0);
         }
-        if self.tree.node(ROOT).visits() == 0 {
-            self.simulation(mdp, rng)?;
-            done += 1;
-        }
+        self.prepare_root(mdp, rng)?;
         if let Some(noise) = self.settings.noise {
             self.complete_root(mdp);
             self.noise.mix(&mut self.tree, ROOT, &noise, rng);

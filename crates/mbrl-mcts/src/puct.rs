@@ -15,8 +15,9 @@
 //!     C(s) = ln( (1 + N(s) + c_base) / c_base ) + c_init,   c_base = 19652, c_init = 1.25.
 //! ```
 //!
-//! `N(s)` is the visit count of the node (the sum of its children's visits plus its own
-//! evaluation). An unvisited child has no `Q`; its first-play urgency
+//! `N(s)` is the visit count of the node: the sum of its children's visits plus its own
+//! evaluation (the root of a search is evaluated without a visit; its `N(s)` is read as
+//! at least 1, so the prior already orders the first simulation). An unvisited child has no `Q`; its first-play urgency
 //! ([`Fpu`](crate::Fpu)) stands in for it, and the prior term still ranks unvisited
 //! children among themselves.
 //!

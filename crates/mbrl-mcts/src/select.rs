@@ -94,7 +94,8 @@ pub(crate) fn best_child<L, const NORM: bool>(
             (if negamax { 1.0 - q } else { q }) - reduction
         }
     };
-    let n_parent = f64::from(node.n);
+    // The root may have no visit yet (it is evaluated without one): read N(s) >= 1.
+    let n_parent = f64::from(node.n.max(1));
     let mut best = NONE;
     let mut best_score = f64::NEG_INFINITY;
     let mut c = node.first_child;

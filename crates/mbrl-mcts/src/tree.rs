@@ -561,6 +561,7 @@ mod tests {
             t.update(id, v);
         }
         t.update(0, 0.5);
+        t.update(0, 0.5);
         t.update(2, 0.5);
         t
     }
@@ -592,7 +593,7 @@ mod tests {
         // Q = 1 is outside [0, 0.9].
         let e = t.check_invariants(0.0, 0.9).unwrap_err();
         assert!(e.contains("outside"), "{e}");
-        t.nodes[2].n = 0; // fewer visits than its children
+        t.nodes[2].n = 1; // fewer visits than its children
         let e = t.check_invariants(0.0, 1.0).unwrap_err();
         assert!(e.contains("less than the children's sum"), "{e}");
         let mut t = sample();
@@ -614,7 +615,7 @@ mod tests {
         assert_eq!(pv, [2, 4]);
         let d = t.dump(ROOT, 2, 8, |l| l.to_string());
         assert!(
-            d.starts_with("root  N=2  W=1.000  Q=0.500\n├── 2  N=2"),
+            d.starts_with("root  N=3  W=1.500  Q=0.500\n├── 2  N=2"),
             "{d}"
         );
         assert!(

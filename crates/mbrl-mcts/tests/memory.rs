@@ -64,12 +64,13 @@ fn nodes_are_32_bytes_a_search_holds_at_most_64_a_node_and_simulations_do_not_al
             let nodes = mcts.search(&ConnectFour::new(), &mut rng).unwrap().nodes();
             (nodes, live() - before)
         };
+        let freed = live() == before; // before printing: the captured output allocates
         let per_node = bytes as f64 / nodes as f64;
         println!(
             "{name}, {sims} simulations: {nodes} nodes, {bytes} bytes live, {per_node:.1} bytes a node"
         );
         assert!(per_node <= 64.0, "{name}: {per_node} bytes a node");
-        assert_eq!(live(), before, "everything is freed with the search");
+        assert!(freed, "everything is freed with the search");
     }
 
     // Once the arena has grown, a search allocates nothing at all: not per simulation,

@@ -59,6 +59,8 @@ fn game_invariants<E: Evaluator<TicTacToe> + Clone>(config: MctsConfig, evaluato
     let root = TicTacToe::from_moves(&[5]).unwrap();
     tree.set_root(&root).unwrap();
     let mut rng = rng_from_seed(7);
+    // The root is evaluated without a visit: no simulation ends there.
+    tree.prepare_root(&mut rng).unwrap();
     let mut ends = Vec::new();
     for _ in 0..sims {
         let leaf = tree.simulation(&mut rng).unwrap() as usize;
@@ -74,7 +76,9 @@ fn game_invariants<E: Evaluator<TicTacToe> + Clone>(config: MctsConfig, evaluato
     // evaluation); terminal nodes end every simulation that reaches them; children
     // created with their priors may be unvisited.
     for (id, node) in tree.tree().nodes().iter().enumerate() {
-        let expected = if node.is_terminal() {
+        let expected = if id == 0 {
+            0
+        } else if node.is_terminal() {
             node.visits()
         } else {
             node.visits().min(1)
@@ -393,8 +397,8 @@ fn same_seed_same_result_and_trees_merge_in_a_fixed_order() {
         assert_ne!(a.0, run(6).0);
         assert_eq!(a.3, 3000);
         let visits: u64 = a.0.iter().map(|m| m.visits).sum();
-        // Each tree spends its first simulation evaluating its root.
-        assert_eq!(visits, 3000 - u64::from(trees));
+        // The roots are evaluated without a visit: every simulation reaches a root move.
+        assert_eq!(visits, 3000);
     }
     // The merged statistics are the sums over the trees.
     let config = MctsConfig {
