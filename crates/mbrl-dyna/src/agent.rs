@@ -108,6 +108,18 @@ impl Learner {
     /// `Err` unless the transition fits the table and its reward is finite.
     #[inline]
     pub(crate) fn check(&self, state: usize, action: usize, step: &Step<usize>) -> Result<()> {
+        let n = self.q.n_states();
+        if state < n && action < self.q.n_actions() && step.next < n && step.reward.is_finite() {
+            Ok(())
+        } else {
+            self.explain(state, action, step)
+        }
+    }
+
+    /// The error of a transition [`Learner::check`] rejected (kept out of the hot path).
+    #[cold]
+    #[inline(never)]
+    fn explain(&self, state: usize, action: usize, step: &Step<usize>) -> Result<()> {
         self.q.check_state(state)?;
         self.q.check_action(action)?;
         if step.next >= self.q.n_states() {

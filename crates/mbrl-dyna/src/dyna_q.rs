@@ -197,7 +197,9 @@ impl<M: Model> TabularAgent for DynaQ<M> {
         self.model.observe(state, action, step);
         self.learner.counts.real_steps += 1;
         self.learner.counts.value_updates += 1;
-        self.plan(self.config.planning_steps, rng);
+        if self.config.planning_steps > 0 {
+            self.plan(self.config.planning_steps, rng);
+        }
         Ok(())
     }
 

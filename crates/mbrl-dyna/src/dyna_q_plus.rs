@@ -227,7 +227,9 @@ impl<M: Model> TabularAgent for DynaQPlus<M> {
         self.learner.counts.real_steps += 1;
         self.learner.counts.value_updates += 1;
         self.last_tried[pair] = self.learner.counts.real_steps;
-        self.plan(self.config.planning_steps, rng);
+        if self.config.planning_steps > 0 {
+            self.plan(self.config.planning_steps, rng);
+        }
         Ok(())
     }
 

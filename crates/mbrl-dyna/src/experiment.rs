@@ -75,12 +75,18 @@ fn check_env_state(state: usize, n_states: usize) -> Result<()> {
     if state < n_states {
         Ok(())
     } else {
-        Err(Error::invalid(
-            "state",
-            state,
-            format!("the environment produced a state >= n_states = {n_states}"),
-        ))
+        bad_env_state(state, n_states)
     }
+}
+
+#[cold]
+#[inline(never)]
+fn bad_env_state(state: usize, n_states: usize) -> Result<()> {
+    Err(Error::invalid(
+        "state",
+        state,
+        format!("the environment produced a state >= n_states = {n_states}"),
+    ))
 }
 
 /// Runs `episodes` episodes of `agent` on `mdp`, each from `mdp.initial_state` until a
