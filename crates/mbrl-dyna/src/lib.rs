@@ -21,9 +21,10 @@
 //! 3. **plans**: makes `n` more updates of the same form from transitions the model
 //!    simulates.
 //!
-//! Planning turns computation into fewer real steps: on Sutton & Barto's Dyna maze an
-//! agent with `n = 50` finds the 14-step path in 3 episodes, where Q-learning (`n = 0`)
-//! needs about 25. The variants differ in *what* they plan on:
+//! Planning turns computation into fewer real steps: on Sutton & Barto's Dyna maze
+//! (shortest path 14 moves) the episodes of an agent with `n = 50` are down to about 17
+//! steps (epsilon-greedy) from the third episode on, where Q-learning (`n = 0`) takes 25
+//! to 35 episodes to get there. The variants differ in *what* they plan on:
 //!
 //! | agent | planning update | for |
 //! | --- | --- | --- |
