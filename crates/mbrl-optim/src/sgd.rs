@@ -56,129 +56,14 @@
 //! assert!(close(sgd.params(), &[0.104, 0.788, 0.428]));
 //! ```
 
-use mbrl_core::error::{
-    Error, Result, check_all_finite, check_at_least, check_dim, check_non_negative,
-    check_open_unit_interval, check_positive,
-};
+use mbrl_core::descent::StepState;
+use mbrl_core::error::{Error, Result, check_all_finite, check_at_least, check_dim};
 use mbrl_core::optim::{FiniteSum, Gradient, Minimizer, Objective};
 use rand::{Rng, RngExt};
 
-/// The learning rate `eta_t` as a function of the update count `t = 0, 1, ...`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum LearningRate {
-    /// `eta_t = eta`.
-    Constant(f64),
-    /// `eta_t = initial / (1 + decay t)`: the Robbins-Monro decay that makes SGD converge
-    /// to a minimiser rather than hover around it.
-    InverseTime {
-        /// `eta_0 > 0`.
-        initial: f64,
-        /// `k >= 0`.
-        decay: f64,
-    },
-    /// `eta_t = initial gamma^t`.
-    Exponential {
-        /// `eta_0 > 0`.
-        initial: f64,
-        /// `gamma` in `(0, 1]`.
-        gamma: f64,
-    },
-}
-
-impl LearningRate {
-    /// `eta_t`.
-    #[inline]
-    pub fn at(&self, t: u64) -> f64 {
-        match *self {
-            LearningRate::Constant(eta) => eta,
-            LearningRate::InverseTime { initial, decay } => initial / (1.0 + decay * t as f64),
-            LearningRate::Exponential { initial, gamma } => initial * gamma.powf(t as f64),
-        }
-    }
-
-    fn validate(&self) -> Result<()> {
-        match *self {
-            LearningRate::Constant(eta) => check_positive("learning_rate", eta),
-            LearningRate::InverseTime { initial, decay } => {
-                check_positive("learning_rate", initial)?;
-                check_non_negative("decay", decay)
-            }
-            LearningRate::Exponential { initial, gamma } => {
-                check_positive("learning_rate", initial)?;
-                check_open_unit_interval("gamma", gamma)
-            }
-        }
-    }
-}
-
-/// The update rule applied to the mini-batch gradient.
-#[derive(Debug, Clone, Copy, PartialEq)]
-#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Method {
-    /// `theta <- theta - eta g`.
-    Plain,
-    /// Heavy-ball momentum, `v <- beta v + g`, `theta <- theta - eta v` (or the Nesterov
-    /// form).
-    Momentum {
-        /// `beta` in `[0, 1)`; 0.9 is usual.
-        beta: f64,
-        /// Use the Nesterov look-ahead form.
-        nesterov: bool,
-    },
-    /// Adam, with bias-corrected moments.
-    Adam {
-        /// `beta1` in `[0, 1)`; 0.9 is usual.
-        beta1: f64,
-        /// `beta2` in `[0, 1)`; 0.999 is usual.
-        beta2: f64,
-        /// `eps > 0`; 1e-8 is usual.
-        epsilon: f64,
-    },
-}
-
-impl Method {
-    /// Momentum with `beta = 0.9`.
-    pub fn momentum() -> Self {
-        Method::Momentum {
-            beta: 0.9,
-            nesterov: false,
-        }
-    }
-
-    /// Adam with the defaults of Kingma & Ba: `beta1 = 0.9`, `beta2 = 0.999`,
-    /// `eps = 1e-8`.
-    pub fn adam() -> Self {
-        Method::Adam {
-            beta1: 0.9,
-            beta2: 0.999,
-            epsilon: 1e-8,
-        }
-    }
-
-    fn validate(&self) -> Result<()> {
-        let below_one = |name: &'static str, v: f64| {
-            if (0.0..1.0).contains(&v) {
-                Ok(())
-            } else {
-                Err(Error::invalid(name, v, "must lie in [0, 1)"))
-            }
-        };
-        match *self {
-            Method::Plain => Ok(()),
-            Method::Momentum { beta, .. } => below_one("beta", beta),
-            Method::Adam {
-                beta1,
-                beta2,
-                epsilon,
-            } => {
-                below_one("beta1", beta1)?;
-                below_one("beta2", beta2)?;
-                check_positive("epsilon", epsilon)
-            }
-        }
-    }
-}
+/// The learning-rate schedule and the step rules are core's, shared with the training of
+/// neural networks in `mbrl-uncertainty`; `Method` is this crate's name for the step rule.
+pub use mbrl_core::descent::{LearningRate, StepRule as Method};
 
 /// How mini-batches are drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -264,8 +149,7 @@ pub struct Sgd {
     config: SgdConfig,
     theta: Vec<f64>,
     grad: Vec<f64>,
-    velocity: Vec<f64>,
-    second: Vec<f64>,
+    state: StepState,
     order: Vec<usize>,
     batch: Vec<usize>,
     steps: u64,
@@ -288,8 +172,7 @@ impl Sgd {
             config,
             theta: theta0.to_vec(),
             grad: vec![0.0; d],
-            velocity: vec![0.0; d],
-            second: vec![0.0; d],
+            state: StepState::new(d),
             order: Vec::new(),
             batch: Vec::new(),
             steps: 0,
@@ -317,8 +200,7 @@ impl Sgd {
         check_dim("theta", self.theta.len(), theta.len())?;
         check_all_finite("theta", theta)?;
         self.theta.copy_from_slice(theta);
-        self.velocity.fill(0.0);
-        self.second.fill(0.0);
+        self.state.reset();
         self.steps = 0;
         self.epochs = 0;
         self.loss = f64::INFINITY;
@@ -394,50 +276,11 @@ impl Sgd {
             Reduction::Mean => 1.0 / batch.len() as f64,
         };
         let eta = self.config.learning_rate.at(self.steps);
-        match self.config.method {
-            Method::Plain => {
-                for (t, g) in self.theta.iter_mut().zip(&self.grad) {
-                    *t -= eta * scale * g;
-                }
-            }
-            Method::Momentum { beta, nesterov } => {
-                for ((t, g), v) in self
-                    .theta
-                    .iter_mut()
-                    .zip(&self.grad)
-                    .zip(self.velocity.iter_mut())
-                {
-                    let g = scale * g;
-                    *v = beta * *v + g;
-                    *t -= if nesterov {
-                        eta * (g + beta * *v)
-                    } else {
-                        eta * *v
-                    };
-                }
-            }
-            Method::Adam {
-                beta1,
-                beta2,
-                epsilon,
-            } => {
-                let k = (self.steps + 1) as i32;
-                let c1 = 1.0 - beta1.powi(k);
-                let c2 = 1.0 - beta2.powi(k);
-                for (((t, g), m), v) in self
-                    .theta
-                    .iter_mut()
-                    .zip(&self.grad)
-                    .zip(self.velocity.iter_mut())
-                    .zip(self.second.iter_mut())
-                {
-                    let g = scale * g;
-                    *m = beta1 * *m + (1.0 - beta1) * g;
-                    *v = beta2 * *v + (1.0 - beta2) * g * g;
-                    *t -= eta * (*m / c1) / ((*v / c2).sqrt() + epsilon);
-                }
-            }
+        if scale != 1.0 {
+            self.grad.iter_mut().for_each(|g| *g *= scale);
         }
+        self.state
+            .apply(&self.config.method, &mut self.theta, &self.grad, eta);
         self.steps += 1;
         Ok(value)
     }
