@@ -255,6 +255,23 @@ pub trait Cost {
     fn terminal_cost(&self, _state: &[f64]) -> f64 {
         0.0
     }
+
+    /// Stage costs of a batch: `costs[i] = c(x_i, u_i)` for the `k = costs.len()` rows
+    /// of `states` (`k x state_dim`) and `actions` (`k x action_dim`), row-major as in
+    /// [`Dynamics::step_batch`]. The default calls [`Cost::stage_cost`] per row; costs
+    /// that are faster on whole batches (a quadratic form with its weights held in
+    /// registers, a neural network) override it. Planners roll out whole populations
+    /// through it.
+    fn stage_cost_batch(&self, states: &[f64], actions: &[f64], costs: &mut [f64]) {
+        let k = costs.len();
+        if k == 0 {
+            return;
+        }
+        let (n, m) = (states.len() / k, actions.len() / k);
+        for (i, c) in costs.iter_mut().enumerate() {
+            *c = self.stage_cost(&states[i * n..(i + 1) * n], &actions[i * m..(i + 1) * m]);
+        }
+    }
 }
 
 /// The quadratic cost `c(x, u) = x'Qx + u'Ru`, terminal cost `x'Q_f x` (0 without `Q_f`).
@@ -377,6 +394,73 @@ impl Cost for QuadraticCost {
     fn terminal_cost(&self, state: &[f64]) -> f64 {
         self.qf.as_ref().map_or(0.0, |qf| quadratic_form(qf, state))
     }
+
+    /// The same sums as [`QuadraticCost::stage_cost`] (bitwise), with the matrices
+    /// unrolled for state dimensions up to 4 and action dimensions up to 2.
+    fn stage_cost_batch(&self, states: &[f64], actions: &[f64], costs: &mut [f64]) {
+        let (q, r) = (&self.q[..], &self.r[..]);
+        match (self.n, self.m) {
+            (1, 1) => quadratic_batch::<1, 1>(q, r, states, actions, costs),
+            (2, 1) => quadratic_batch::<2, 1>(q, r, states, actions, costs),
+            (2, 2) => quadratic_batch::<2, 2>(q, r, states, actions, costs),
+            (3, 1) => quadratic_batch::<3, 1>(q, r, states, actions, costs),
+            (3, 2) => quadratic_batch::<3, 2>(q, r, states, actions, costs),
+            (4, 1) => quadratic_batch::<4, 1>(q, r, states, actions, costs),
+            (4, 2) => quadratic_batch::<4, 2>(q, r, states, actions, costs),
+            (n, m) => {
+                for ((c, x), u) in costs
+                    .iter_mut()
+                    .zip(states.chunks_exact(n))
+                    .zip(actions.chunks_exact(m))
+                {
+                    *c = quadratic_form(q, x) + quadratic_form(r, u);
+                }
+            }
+        }
+    }
+}
+
+/// `x'Qx + u'Ru` per row with `Q` (N x N) and `R` (M x M) copied into arrays, summed in
+/// the order of [`quadratic_form`].
+#[inline]
+fn quadratic_batch<const N: usize, const M: usize>(
+    q: &[f64],
+    r: &[f64],
+    states: &[f64],
+    actions: &[f64],
+    costs: &mut [f64],
+) {
+    let mut qa = [[0.0; N]; N];
+    for (i, row) in qa.iter_mut().enumerate() {
+        row.copy_from_slice(&q[i * N..(i + 1) * N]);
+    }
+    let mut ra = [[0.0; M]; M];
+    for (i, row) in ra.iter_mut().enumerate() {
+        row.copy_from_slice(&r[i * M..(i + 1) * M]);
+    }
+    for ((c, x), u) in costs
+        .iter_mut()
+        .zip(states.chunks_exact(N))
+        .zip(actions.chunks_exact(M))
+    {
+        let mut tx = 0.0;
+        for i in 0..N {
+            let mut acc = 0.0;
+            for j in 0..N {
+                acc += qa[i][j] * x[j];
+            }
+            tx += x[i] * acc;
+        }
+        let mut tu = 0.0;
+        for i in 0..M {
+            let mut acc = 0.0;
+            for j in 0..M {
+                acc += ra[i][j] * u[j];
+            }
+            tu += u[i] * acc;
+        }
+        *c = tx + tu;
+    }
 }
 
 #[cfg(test)]
@@ -407,6 +491,46 @@ mod tests {
         assert_eq!(c.terminal_cost(&[1.0, -1.0]), 2.0);
         assert!(QuadraticCost::new(vec![1.0, 2.0], vec![1.0], None).is_err());
         assert!(QuadraticCost::diagonal(&[1.0, f64::NAN], &[1.0]).is_err());
+    }
+
+    #[test]
+    fn batched_stage_costs_equal_row_costs_bitwise() {
+        // Every unrolled (n, m) and the generic fallback, against stage_cost and against
+        // the default method of the trait.
+        struct PerRow<'a>(&'a QuadraticCost);
+        impl Cost for PerRow<'_> {
+            fn stage_cost(&self, x: &[f64], u: &[f64]) -> f64 {
+                self.0.stage_cost(x, u)
+            }
+        }
+        for (n, m) in [
+            (1, 1),
+            (2, 1),
+            (2, 2),
+            (3, 1),
+            (3, 2),
+            (4, 1),
+            (4, 2),
+            (5, 3),
+        ] {
+            let entry = |i: usize, k: usize| ((i * 7 + k * 3) % 11) as f64 / 7.0 - 0.6;
+            let q: Vec<f64> = (0..n * n).map(|i| entry(i, 1)).collect();
+            let r: Vec<f64> = (0..m * m).map(|i| entry(i, 2) + 1.0).collect();
+            let c = QuadraticCost::new(q, r, None).unwrap();
+            let rows = 9;
+            let xs: Vec<f64> = (0..rows * n).map(|i| entry(i, 5) * 3.1).collect();
+            let us: Vec<f64> = (0..rows * m).map(|i| entry(i, 4) * 1.7).collect();
+            let (mut fast, mut slow) = (vec![0.0; rows], vec![0.0; rows]);
+            c.stage_cost_batch(&xs, &us, &mut fast);
+            PerRow(&c).stage_cost_batch(&xs, &us, &mut slow);
+            for i in 0..rows {
+                let one = c.stage_cost(&xs[i * n..(i + 1) * n], &us[i * m..(i + 1) * m]);
+                assert_eq!(fast[i].to_bits(), one.to_bits(), "({n}, {m}) row {i}");
+                assert_eq!(slow[i].to_bits(), one.to_bits(), "({n}, {m}) row {i}");
+            }
+        }
+        let c = QuadraticCost::diagonal(&[1.0], &[1.0]).unwrap();
+        c.stage_cost_batch(&[], &[], &mut []);
     }
 
     #[test]
