@@ -14,6 +14,12 @@ mod envs;
 mod sgd;
 #[path = "../parts/cem.rs"]
 mod cem;
+#[path = "../parts/mcts_tictactoe.rs"]
+mod mcts_tictactoe;
+#[path = "../parts/anneal_tsp.rs"]
+mod anneal_tsp;
+#[path = "../parts/cmaes_rosenbrock.rs"]
+mod cmaes_rosenbrock;
 #[path = "../parts/gp.rs"]
 mod gp;
 #[path = "../parts/dyna.rs"]
@@ -25,6 +31,9 @@ fn main() {
     let sections = vec![
         sgd::run(&args),
         cem::run(&args),
+        mcts_tictactoe::run(&args),
+        anneal_tsp::run(&args),
+        cmaes_rosenbrock::run(&args),
         envs::run(&args),
         gp::run(&args),
         dyna::run(&args),
