@@ -187,6 +187,198 @@ fn sgd_linear_model(c: &mut Criterion) {
 // ---- end of optim-a benchmarks ----
 
 // ---- benchmarks of optim-b (annealing, GA, CMA-ES): add functions below ----
+
+/// The `cmaes` crate's peer task (`peers/rust` binary `cmaes_rosenbrock`): x0 = 0,
+/// sigma0 = 0.5, default population (10), stop at f <= 1e-8; seeds 0..10.
+fn cmaes_10d(c: &mut Criterion) {
+    use mbrl::core::optim::{Objective, Stop, minimize};
+    use mbrl::optim::test_functions::Rosenbrock;
+    use mbrl::optim::{Cmaes, CmaesConfig};
+    let config = CmaesConfig {
+        sigma: 0.5,
+        ..CmaesConfig::default()
+    };
+    let stop = Stop::new().max_evaluations(1_000_000).target_cost(1e-8);
+    let rosenbrock = Rosenbrock::new(10).unwrap();
+    let sphere = from_fn(10, |x: &[f64]| {
+        x.iter().map(|v| (v - 1.0) * (v - 1.0)).sum()
+    });
+    let problems: [(&str, &dyn Objective); 2] = [("rosenbrock", &rosenbrock), ("sphere", &sphere)];
+    // The evaluations to the target, printed once beside the timings.
+    for (name, f) in problems {
+        let mut evals: Vec<u64> = (0..10)
+            .map(|seed| {
+                let mut es = Cmaes::new(config, vec![0.0; 10]).unwrap();
+                minimize(&mut es, &f, &stop, &mut rng_from_seed(seed))
+                    .unwrap()
+                    .evaluations
+            })
+            .collect();
+        evals.sort_unstable();
+        println!(
+            "cmaes_10d/{name}: evaluations to 1e-8 over seeds 0..10: {evals:?}, median {}",
+            (evals[4] + evals[5]) / 2
+        );
+    }
+    let mut group = c.benchmark_group("cmaes_10d");
+    // One generation on Rosenbrock (ask 10, evaluate, tell, eigendecomposition every
+    // ~3 generations), restarted every 400 generations before it converges.
+    group.bench_function("rosenbrock_generation", |b| {
+        let mut es = Cmaes::new(config, vec![0.0; 10]).unwrap();
+        let mut rng = rng_from_seed(0);
+        let (mut pop, mut costs) = (Vec::new(), Vec::new());
+        let mut k = 0u32;
+        b.iter(|| {
+            k += 1;
+            if k.is_multiple_of(400) {
+                es.warm_start(&[0.0; 10], None).unwrap();
+            }
+            ask_tell_iteration(&mut es, &rosenbrock, &mut pop, &mut costs, &mut rng).unwrap();
+            black_box(es.mean()[0])
+        })
+    });
+    // Whole runs to 1e-8, one per seed 0..10 per iteration: divide by 10 for a run.
+    for (name, f) in problems {
+        group.bench_function(format!("{name}_to_1e-8_10_seeds"), |b| {
+            b.iter(|| {
+                let mut total = 0u64;
+                for seed in 0..10 {
+                    let mut es = Cmaes::new(config, vec![0.0; 10]).unwrap();
+                    total += minimize(&mut es, &f, &stop, &mut rng_from_seed(seed))
+                        .unwrap()
+                        .evaluations;
+                }
+                black_box(total)
+            })
+        });
+    }
+    group.finish();
+}
+
+/// Simulated annealing: steps on 10-D Rastrigin, and the argmin peer's 2-D protocol
+/// (`peers/rust` binary `anneal_rastrigin`: 100 seeds, x0 uniform in the box, at most
+/// 10,000 evaluations, stop at f < 1e-3).
+fn anneal_rastrigin(c: &mut Criterion) {
+    use mbrl::core::control::Bounds;
+    use mbrl::core::optim::{Stop, minimize};
+    use mbrl::optim::test_functions::Rastrigin;
+    use mbrl::optim::{AnnealConfig, Cooling, GaussianAnnealing, GaussianConfig};
+    use rand::RngExt;
+    let mut group = c.benchmark_group("anneal_rastrigin");
+    let f10 = Rastrigin::new(10).unwrap();
+    // 1000 steps (1000 evaluations) on 10-D Rastrigin, all coordinates moved per step.
+    group.bench_function("10d_1000_steps", |b| {
+        let config = AnnealConfig {
+            initial_temperature: 10.0,
+            cooling: Cooling::Exponential { rate: 0.9999 },
+            restart: None,
+        };
+        let gaussian = GaussianConfig {
+            sigma: 0.1,
+            relative: true,
+            ..GaussianConfig::default()
+        };
+        let bounds = Bounds::uniform(10, -5.12, 5.12).unwrap();
+        let mut sa = GaussianAnnealing::new(config, gaussian, vec![1.0; 10], Some(bounds)).unwrap();
+        let mut rng = rng_from_seed(0);
+        b.iter(|| {
+            for _ in 0..1000 {
+                sa.step(&f10, &mut rng).unwrap();
+            }
+            black_box(sa.inner().best().1)
+        })
+    });
+    let f2 = Rastrigin::new(2).unwrap();
+    let protocol = || {
+        let stop = Stop::new().max_evaluations(10_000).target_cost(1e-3);
+        let mut successes = 0u32;
+        let mut evaluations = 0u64;
+        for seed in 0..100 {
+            let mut rng = rng_from_seed(seed);
+            let x0: Vec<f64> = (0..2).map(|_| rng.random_range(-5.12..5.12)).collect();
+            let config = AnnealConfig {
+                initial_temperature: 2.0,
+                cooling: Cooling::Exponential { rate: 0.999 },
+                restart: None,
+            };
+            let gaussian = GaussianConfig {
+                sigma: 2.0,
+                one_coordinate: true,
+                ..GaussianConfig::default()
+            };
+            let bounds = Bounds::uniform(2, -5.12, 5.12).unwrap();
+            let mut sa = GaussianAnnealing::new(config, gaussian, x0, Some(bounds)).unwrap();
+            let r = minimize(&mut sa, &f2, &stop, &mut rng).unwrap();
+            successes += u32::from(r.cost < 1e-3);
+            evaluations += r.evaluations;
+        }
+        (successes, evaluations)
+    };
+    let (successes, evaluations) = protocol();
+    println!(
+        "anneal_rastrigin/2d: {successes}/100 seeds reach 1e-3, {evaluations} evaluations in all"
+    );
+    group.bench_function("2d_100_seeds_to_1e-3", |b| b.iter(|| black_box(protocol())));
+    group.finish();
+}
+
+/// Generalized annealing to the global minimum of 10-D Rastrigin (scipy's
+/// `dual_annealing` task, `peers/python/anneal_bench.py`): stop at f < 1e-8 or 1000
+/// iterations; seeds 0..20, one run per seed per iteration (divide by 20).
+fn gsa_rastrigin_10d(c: &mut Criterion) {
+    use mbrl::core::control::Bounds;
+    use mbrl::core::optim::{Stop, minimize};
+    use mbrl::optim::test_functions::Rastrigin;
+    use mbrl::optim::{FiniteDifference, GeneralizedAnnealing, GsaConfig};
+    let f = Rastrigin::new(10).unwrap();
+    let bounds = Bounds::uniform(10, -5.12, 5.12).unwrap();
+    let fd = FiniteDifference::new(f).with_bounds(bounds.clone());
+    let stop = Stop::new().max_iterations(1000).target_cost(1e-8);
+    let run_analytic = |seed: u64| {
+        let mut gsa =
+            GeneralizedAnnealing::new(GsaConfig::default(), bounds.clone(), None).unwrap();
+        let r = minimize(&mut gsa, &f, &stop, &mut rng_from_seed(seed)).unwrap();
+        (r.cost, gsa.stats())
+    };
+    let run_fd = |seed: u64| {
+        let mut gsa =
+            GeneralizedAnnealing::new(GsaConfig::default(), bounds.clone(), None).unwrap();
+        let r = minimize(&mut gsa, &fd, &stop, &mut rng_from_seed(seed)).unwrap();
+        (r.cost, gsa.stats())
+    };
+    for (name, run) in [
+        ("analytic", &run_analytic as &dyn Fn(u64) -> _),
+        ("finite_difference", &run_fd),
+    ] {
+        let runs: Vec<_> = (0..20).map(run).collect();
+        let hits = runs.iter().filter(|(c, _)| *c < 1e-8).count();
+        let mut evals: Vec<u64> = runs
+            .iter()
+            .map(|(_, s)| s.finite_difference_evaluations())
+            .collect();
+        evals.sort_unstable();
+        let mut calls: Vec<u64> = runs.iter().map(|(_, s)| s.evaluations()).collect();
+        calls.sort_unstable();
+        println!(
+            "gsa_rastrigin_10d/{name}: {hits}/20 reach 1e-8; evaluations of f counting a gradient \
+             as n + 1: median {} (max {}); objective calls: median {}; seed 0: {:?}",
+            (evals[9] + evals[10]) / 2,
+            evals[19],
+            (calls[9] + calls[10]) / 2,
+            runs[0]
+        );
+    }
+    let mut group = c.benchmark_group("gsa_rastrigin_10d");
+    group.sample_size(20);
+    group.bench_function("analytic_gradient_20_seeds", |b| {
+        b.iter(|| black_box((0..20).map(|s| run_analytic(s).0).sum::<f64>()))
+    });
+    group.bench_function("finite_difference_20_seeds", |b| {
+        b.iter(|| black_box((0..20).map(|s| run_fd(s).0).sum::<f64>()))
+    });
+    group.finish();
+}
+
 // ---- end of optim-b benchmarks ----
 
 criterion_group!(
@@ -196,5 +388,8 @@ criterion_group!(
     cem_sphere_100,
     sgd_linear_model,
     // optim-b: add group entries below
+    cmaes_10d,
+    anneal_rastrigin,
+    gsa_rastrigin_10d,
 );
 criterion_main!(benches);
