@@ -89,7 +89,7 @@ pub struct ShootingCem {
     std: Vec<f64>,
     best: Vec<f64>,
     best_cost: f64,
-    order: Vec<usize>,
+    order: Vec<(u64, u32)>,
     seeds: Vec<u64>,
     elite_mean: Vec<f64>,
     elite_std: Vec<f64>,
@@ -107,6 +107,13 @@ impl ShootingCem {
     pub fn new(dim: usize, config: ShootingCemConfig) -> Result<Self> {
         check_at_least("dim", dim, 1)?;
         check_at_least("population", config.population, 1)?;
+        if config.population > u32::MAX as usize {
+            return Err(Error::invalid(
+                "population",
+                config.population,
+                "must fit in 32 bits",
+            ));
+        }
         check_at_least("elites", config.elites, 1)?;
         if config.elites > config.population {
             return Err(Error::invalid(
@@ -132,7 +139,7 @@ impl ShootingCem {
             std: vec![config.initial_std; dim],
             best: vec![0.0; dim],
             best_cost: f64::INFINITY,
-            order: (0..config.population).collect(),
+            order: vec![(0, 0); config.population],
             seeds: vec![0; blocks],
             elite_mean: vec![0.0; dim],
             elite_std: vec![0.0; dim],
@@ -160,6 +167,24 @@ impl ShootingCem {
     /// Told costs that were NaN or infinite so far.
     pub fn non_finite(&self) -> u64 {
         self.non_finite
+    }
+}
+
+/// An order-preserving `u64` image of a cost: `a < b` iff `order_key(a) < order_key(b)`
+/// for finite costs, and every NaN or infinity maps to `u64::MAX` (ranked last, as
+/// [`rank_cost`] does).
+#[inline]
+pub(crate) fn order_key(cost: f64) -> u64 {
+    let c = rank_cost(cost);
+    if c == f64::INFINITY {
+        return u64::MAX;
+    }
+    // -0.0 and 0.0 are the same cost.
+    let bits = (c + 0.0).to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | (1 << 63)
     }
 }
 
@@ -221,24 +246,19 @@ impl AskTell for ShootingCem {
             )));
         }
         // Elites among the finite costs only; ties broken by index, so the choice is
-        // deterministic.
+        // deterministic. The keys are the costs' order-preserving bit patterns paired
+        // with the row index: a branch-free comparison for the partial selection.
         let k = self.config.elites.min(finite);
-        for (i, o) in self.order.iter_mut().enumerate() {
-            *o = i;
+        for (i, (o, &c)) in self.order.iter_mut().zip(costs).enumerate() {
+            *o = (order_key(c), i as u32);
         }
-        let key = |i: usize| rank_cost(costs[i]);
         if k < n {
-            self.order
-                .select_nth_unstable_by(k - 1, |&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+            self.order.select_nth_unstable(k - 1);
         }
         let elites = &self.order[..k];
         // The best told candidate so far.
-        let mut best_i = elites[0];
-        for &i in elites {
-            if key(i) < key(best_i) || (key(i) == key(best_i) && i < best_i) {
-                best_i = i;
-            }
-        }
+        let &(_, best) = elites.iter().min().expect("k >= 1");
+        let best_i = best as usize;
         if costs[best_i] < self.best_cost {
             self.best_cost = costs[best_i];
             self.best
@@ -249,7 +269,8 @@ impl AskTell for ShootingCem {
         let kf = k as f64;
         let (m_new, s_new) = (&mut self.elite_mean, &mut self.elite_std);
         m_new.fill(0.0);
-        for &i in elites {
+        for &(_, i) in elites {
+            let i = i as usize;
             for (acc, &x) in m_new.iter_mut().zip(&population[i * d..(i + 1) * d]) {
                 *acc += x;
             }
@@ -258,7 +279,8 @@ impl AskTell for ShootingCem {
             *v /= kf;
         }
         s_new.fill(0.0);
-        for &i in elites {
+        for &(_, i) in elites {
+            let i = i as usize;
             let row = &population[i * d..(i + 1) * d];
             for ((acc, &x), &mu) in s_new.iter_mut().zip(row).zip(m_new.iter()) {
                 *acc += (x - mu) * (x - mu);

@@ -85,6 +85,7 @@
 #![deny(missing_docs)]
 
 pub mod cem;
+pub mod learned;
 pub mod lqr;
 pub mod mpc;
 pub mod mppi;
@@ -94,13 +95,14 @@ pub mod shooting;
 pub mod simulate;
 
 pub use cem::{ShootingCem, ShootingCemConfig};
+pub use learned::{LearnedConfig, LearnedDynamics, Sampling};
 pub use lqr::{FiniteHorizonLqr, LinearDynamics, LinearPolicy, Lqr, LqrConfig, finite_horizon};
 pub use mpc::{Mpc, MpcConfig, PlanStats, Spread, Tail};
 pub use mppi::{Mppi, MppiConfig, mppi_weights};
 pub use noise::NoiseRng;
 pub use rollout::{Evaluator, ParticleConfig, ParticleRollout, Rollout, TrajectorySampling};
 pub use shooting::{RandomShooting, RandomShootingConfig, ShootingSampler};
-pub use simulate::{Trajectory, simulate};
+pub use simulate::{Trajectory, simulate, simulate_sampled};
 
 #[cfg(doc)]
 use mbrl_core::{

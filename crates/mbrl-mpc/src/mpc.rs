@@ -456,11 +456,13 @@ impl<E: Evaluator, O: AskTell> Mpc<E, O> {
         };
         for _ in 0..self.config.iterations {
             self.optimizer.ask(rng, &mut self.population)?;
-            if let Some(b) = &self.bounds {
-                b.clip(&mut self.population);
-            }
-            self.evaluator
-                .evaluate(state, &self.population, &mut self.costs, rng);
+            self.evaluator.evaluate(
+                state,
+                &mut self.population,
+                self.bounds.as_ref(),
+                &mut self.costs,
+                rng,
+            );
             let mut bad = 0u64;
             for &c in &self.costs {
                 if c.is_finite() {
@@ -549,5 +551,238 @@ impl<E: Evaluator, O: AskTell> Policy<Vec<f64>> for Mpc<E, O> {
 
     fn reset(&mut self) {
         self.reset_plan();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mbrl_core::control::QuadraticCost;
+    use mbrl_core::seed::rng_from_seed;
+
+    /// x' = x + u (one dimension).
+    #[derive(Debug, Clone)]
+    struct Integrator;
+    impl Dynamics for Integrator {
+        fn state_dim(&self) -> usize {
+            1
+        }
+        fn action_dim(&self) -> usize {
+            1
+        }
+        fn step(&self, x: &[f64], u: &[f64], next: &mut [f64]) {
+            next[0] = x[0] + u[0];
+        }
+    }
+
+    /// An optimizer that records its warm starts and always proposes `plan`.
+    #[derive(Debug, Clone)]
+    struct Spy {
+        plan: Vec<f64>,
+        starts: Vec<(Vec<f64>, Option<Vec<f64>>)>,
+        population: usize,
+    }
+    impl AskTell for Spy {
+        fn dim(&self) -> usize {
+            self.plan.len()
+        }
+        fn population_size(&self) -> usize {
+            self.population
+        }
+        fn ask<R: Rng + ?Sized>(&mut self, _: &mut R, population: &mut [f64]) -> Result<()> {
+            for row in population.chunks_exact_mut(self.plan.len()) {
+                row.copy_from_slice(&self.plan);
+            }
+            Ok(())
+        }
+        fn tell(&mut self, _: &[f64], _: &[f64]) -> Result<()> {
+            Ok(())
+        }
+        fn mean(&self) -> &[f64] {
+            &self.plan
+        }
+        fn best(&self) -> Option<(&[f64], f64)> {
+            None
+        }
+        fn warm_start(&mut self, mean: &[f64], spread: Option<&[f64]>) -> Result<()> {
+            self.starts
+                .push((mean.to_vec(), spread.map(<[f64]>::to_vec)));
+            Ok(())
+        }
+    }
+
+    fn spy(h: usize) -> Spy {
+        Spy {
+            plan: (1..=h).map(|v| v as f64 / 10.0).collect(),
+            starts: Vec::new(),
+            population: 3,
+        }
+    }
+
+    fn mpc_with(config: MpcConfig) -> Mpc<Rollout<Integrator, QuadraticCost>, Spy> {
+        let cost = QuadraticCost::diagonal(&[1.0], &[1.0]).unwrap();
+        Mpc::new(Integrator, cost, spy(config.horizon), config).unwrap()
+    }
+
+    #[test]
+    fn the_plan_is_shifted_and_the_tail_filled() {
+        let bounds = Bounds::uniform(1, -2.0, 2.0).unwrap();
+        for (tail, fill) in [
+            (Tail::Zero, 0.0),
+            (Tail::Constant(vec![-0.7]), -0.7),
+            (Tail::RepeatLast, 0.4),
+        ] {
+            let config = MpcConfig {
+                horizon: 4,
+                iterations: 1,
+                tail,
+                bounds: Some(bounds.clone()),
+                ..MpcConfig::default()
+            };
+            let mut mpc = mpc_with(config);
+            let mut rng = rng_from_seed(0);
+            let mut u = [0.0];
+            mpc.act_into(&[1.0], &mut u, &mut rng).unwrap();
+            assert_eq!(u, [0.1]);
+            mpc.act_into(&[1.0], &mut u, &mut rng).unwrap();
+            let starts = &mpc.optimizer().starts;
+            // The first plan is cold: the tail action everywhere (RepeatLast: zero), the
+            // initial spread (the whole half-width, 2).
+            let cold = if fill == 0.4 { 0.0 } else { fill };
+            assert_eq!(starts[0].0, vec![cold; 4]);
+            assert_eq!(starts[0].1, Some(vec![2.0; 4]));
+            // The second is the plan (0.1, 0.2, 0.3, 0.4) shifted by one, with 0.3 of
+            // the half-width as spread.
+            assert_eq!(starts[1].0, vec![0.2, 0.3, 0.4, fill]);
+            let spread = starts[1].1.as_ref().unwrap();
+            assert!(spread.iter().all(|s| (s - 0.6).abs() < 1e-15), "{spread:?}");
+        }
+    }
+
+    #[test]
+    fn the_first_k_actions_are_applied_before_replanning() {
+        let config = MpcConfig {
+            horizon: 5,
+            iterations: 1,
+            actions_per_plan: 3,
+            spread: Spread::Absolute(0.5),
+            initial_spread: Spread::Optimizer,
+            ..MpcConfig::default()
+        };
+        let mut mpc = mpc_with(config);
+        let mut rng = rng_from_seed(0);
+        let mut applied = Vec::new();
+        let mut u = [0.0];
+        for _ in 0..7 {
+            mpc.act_into(&[0.0], &mut u, &mut rng).unwrap();
+            applied.push(u[0]);
+        }
+        // Plans at steps 0, 3, 6; each applies 0.1, 0.2, 0.3 of the spy's plan.
+        assert_eq!(mpc.plans(), 3);
+        assert_eq!(applied, [0.1, 0.2, 0.3, 0.1, 0.2, 0.3, 0.1]);
+        let starts = &mpc.optimizer().starts;
+        assert_eq!(starts[0].1, None);
+        assert_eq!(starts[1].0, vec![0.4, 0.5, 0.0, 0.0, 0.0]);
+        assert_eq!(starts[1].1, Some(vec![0.5; 5]));
+        // A reset makes the next plan cold again.
+        mpc.reset_plan();
+        mpc.act_into(&[0.0], &mut u, &mut rng).unwrap();
+        assert_eq!(mpc.optimizer().starts[3].0, vec![0.0; 5]);
+    }
+
+    #[test]
+    fn bad_configuration_names_the_parameter() {
+        let cost = QuadraticCost::diagonal(&[1.0], &[1.0]).unwrap();
+        let build = |config: MpcConfig, h: usize| {
+            Mpc::new(Integrator, cost.clone(), spy(h), config).map(|_| ())
+        };
+        let cases: Vec<(MpcConfig, usize, &str)> = vec![
+            (
+                MpcConfig {
+                    horizon: 0,
+                    ..MpcConfig::default()
+                },
+                0,
+                "`horizon` = 0",
+            ),
+            (
+                MpcConfig {
+                    iterations: 0,
+                    ..MpcConfig::default()
+                },
+                20,
+                "`iterations` = 0",
+            ),
+            (
+                MpcConfig {
+                    actions_per_plan: 21,
+                    ..MpcConfig::default()
+                },
+                20,
+                "`actions_per_plan` = 21",
+            ),
+            (MpcConfig::default(), 20, "`spread`"),
+            (
+                MpcConfig {
+                    spread: Spread::Absolute(-1.0),
+                    initial_spread: Spread::Optimizer,
+                    ..MpcConfig::default()
+                },
+                20,
+                "`spread` = -1",
+            ),
+            (
+                MpcConfig {
+                    bounds: Some(Bounds::uniform(2, -1.0, 1.0).unwrap()),
+                    ..MpcConfig::default()
+                },
+                20,
+                "`bounds`",
+            ),
+            (
+                MpcConfig {
+                    tail: Tail::Constant(vec![0.0, 1.0]),
+                    spread: Spread::Optimizer,
+                    initial_spread: Spread::Optimizer,
+                    ..MpcConfig::default()
+                },
+                20,
+                "`tail`",
+            ),
+            (
+                MpcConfig {
+                    spread: Spread::Optimizer,
+                    initial_spread: Spread::Optimizer,
+                    ..MpcConfig::default()
+                },
+                19,
+                "`optimizer dimension`",
+            ),
+        ];
+        for (config, h, name) in cases {
+            let e = build(config, h).unwrap_err();
+            assert!(e.to_string().contains(name), "{name}: {e}");
+        }
+        let e = Bounds::new(vec![1.0], vec![-1.0]).unwrap_err();
+        assert!(e.to_string().contains("`lower` = 1"), "{e}");
+    }
+
+    #[test]
+    fn a_state_of_the_wrong_dimension_or_not_finite_is_an_error() {
+        let config = MpcConfig {
+            horizon: 3,
+            spread: Spread::Optimizer,
+            initial_spread: Spread::Optimizer,
+            ..MpcConfig::default()
+        };
+        let mut mpc = mpc_with(config);
+        let mut rng = rng_from_seed(0);
+        let e = mpc.plan(&[1.0, 2.0], &mut rng).unwrap_err();
+        assert!(e.to_string().contains("`state`: expected 1, got 2"), "{e}");
+        let e = mpc.plan(&[f64::NAN], &mut rng).unwrap_err();
+        assert!(e.to_string().contains("`state`"), "{e}");
+        let mut u = [0.0; 2];
+        let e = mpc.act_into(&[1.0], &mut u, &mut rng).unwrap_err();
+        assert!(e.to_string().contains("`action`"), "{e}");
     }
 }

@@ -125,20 +125,46 @@ impl NoiseRng {
 
     /// Fills `out` with independent standard normal draws.
     pub fn fill_standard_normal(&mut self, out: &mut [f64]) {
-        let z = &*ZIGGURAT;
-        for v in out {
-            *v = standard_normal_with(self, z);
-        }
+        self.fill_with(out, |_, z| z);
     }
 
     /// Fills `out[j] = mean[j] + std[j] * z_j` for one row, `z_j` standard normal: the
     /// inner loop of Gaussian shooting. The three slices have the same length.
     #[inline]
     pub fn fill_gaussian_row(&mut self, mean: &[f64], std: &[f64], out: &mut [f64]) {
+        self.fill_with(out, |j, z| mean[j] + std[j] * z);
+    }
+
+    /// `out[j] = f(j, z_j)` with `z_j` standard normal. The generator's state is held in
+    /// locals for the loop (so that it stays in registers) and written back around the
+    /// rare slow path of the ziggurat.
+    #[inline(always)]
+    fn fill_with(&mut self, out: &mut [f64], f: impl Fn(usize, f64) -> f64) {
         let z = &*ZIGGURAT;
-        for ((o, &m), &s) in out.iter_mut().zip(mean).zip(std) {
-            *o = m + s * standard_normal_with(self, z);
+        let [mut s0, mut s1, mut s2, mut s3] = self.s;
+        for (j, o) in out.iter_mut().enumerate() {
+            let bits = s0.wrapping_add(s3).rotate_left(23).wrapping_add(s0);
+            let t = s1 << 17;
+            s2 ^= s0;
+            s3 ^= s1;
+            s1 ^= s2;
+            s0 ^= s3;
+            s2 ^= t;
+            s3 = s3.rotate_left(45);
+            let i = (bits & 0xff) as usize;
+            let u = f64::from_bits((bits >> 12) | 0x4000_0000_0000_0000) - 3.0;
+            let x = u * z.x[i];
+            let v = if x.abs() < z.x[i + 1] {
+                x
+            } else {
+                self.s = [s0, s1, s2, s3];
+                let v = slow_normal(self, z, i, u, x);
+                [s0, s1, s2, s3] = self.s;
+                v
+            };
+            *o = f(j, v);
         }
+        self.s = [s0, s1, s2, s3];
     }
 }
 

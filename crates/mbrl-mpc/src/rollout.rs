@@ -52,7 +52,7 @@
 //! // Two sequences of two actions from x0 = 1: (-1, 0) costs 1 + 0, (1, 1) costs 1 + 4.
 //! let mut costs = [0.0; 2];
 //! let mut rng = mbrl_core::seed::rng_from_seed(0);
-//! rollout.evaluate(&[1.0], &[-1.0, 0.0, 1.0, 1.0], &mut costs, &mut rng);
+//! rollout.evaluate(&[1.0], &mut [-1.0, 0.0, 1.0, 1.0], None, &mut costs, &mut rng);
 //! assert_eq!(costs, [1.0, 5.0]);
 //! ```
 
@@ -90,16 +90,19 @@ pub trait Evaluator {
     /// The horizon the buffers were prepared for.
     fn horizon(&self) -> usize;
 
-    /// Writes the cost of each row of `population` into `costs` (one per row), starting
-    /// every rollout at `state`. Costs may be NaN or infinite when the model is; the
-    /// planner ranks those last.
+    /// Clips every action of `population` into `bounds` (if given; in place, so that
+    /// the optimizer is told the sequences that were evaluated) and writes the cost of
+    /// each row into `costs` (one per row), starting every rollout at `state`. Costs may
+    /// be NaN or infinite when the model is; the planner ranks those last.
     ///
-    /// The caller guarantees `state.len() == state_dim()`, at most the prepared number
-    /// of rows, and `population.len() == costs.len() * horizon() * action_dim()`.
+    /// The caller guarantees `state.len() == state_dim()`, bounds of dimension
+    /// `action_dim()`, at most the prepared number of rows, and
+    /// `population.len() == costs.len() * horizon() * action_dim()`.
     fn evaluate<R: Rng + ?Sized>(
         &mut self,
         state: &[f64],
-        population: &[f64],
+        population: &mut [f64],
+        bounds: Option<&Bounds>,
         costs: &mut [f64],
         rng: &mut R,
     );
@@ -111,6 +114,7 @@ struct Scratch {
     states: Vec<f64>,
     next: Vec<f64>,
     actions: Vec<f64>,
+    stage: Vec<f64>,
 }
 
 /// Rollouts of a deterministic [`Dynamics`] under a [`Cost`]; see the [module docs](self).
@@ -150,6 +154,68 @@ fn check_sizes(population: usize, horizon: usize) -> Result<()> {
     check_at_least("horizon", horizon, 1)
 }
 
+/// Clips `v` into `[lo, hi]` (written as compares so that it compiles to `max`/`min`).
+#[inline(always)]
+fn clip(v: f64, lo: f64, hi: f64) -> f64 {
+    let v = if v < lo { lo } else { v };
+    if v > hi { hi } else { v }
+}
+
+/// Copies `u_t` of every row into `actions` (`rows x m`), clipping it into the box and
+/// writing the clipped value back into the population. With `repeat > 1` each row's
+/// action is written `repeat` times (the particles of a candidate).
+#[inline]
+fn gather(
+    population: &mut [f64],
+    row_len: usize,
+    t: usize,
+    m: usize,
+    bounds: Option<&Bounds>,
+    repeat: usize,
+    actions: &mut [f64],
+) {
+    let off = t * m;
+    match (m, bounds) {
+        (1, b) => {
+            let (lo, hi) = b.map_or((f64::NEG_INFINITY, f64::INFINITY), |b| {
+                (b.lower()[0], b.upper()[0])
+            });
+            if repeat == 1 {
+                for (a, row) in actions.iter_mut().zip(population.chunks_exact_mut(row_len)) {
+                    let v = clip(row[off], lo, hi);
+                    row[off] = v;
+                    *a = v;
+                }
+            } else {
+                for (block, row) in actions
+                    .chunks_exact_mut(repeat)
+                    .zip(population.chunks_exact_mut(row_len))
+                {
+                    let v = clip(row[off], lo, hi);
+                    row[off] = v;
+                    block.fill(v);
+                }
+            }
+        }
+        (_, b) => {
+            for (block, row) in actions
+                .chunks_exact_mut(repeat * m)
+                .zip(population.chunks_exact_mut(row_len))
+            {
+                let u = &mut row[off..off + m];
+                if let Some(b) = b {
+                    for ((v, &lo), &hi) in u.iter_mut().zip(b.lower()).zip(b.upper()) {
+                        *v = clip(*v, lo, hi);
+                    }
+                }
+                for a in block.chunks_exact_mut(m) {
+                    a.copy_from_slice(u);
+                }
+            }
+        }
+    }
+}
+
 impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
     fn state_dim(&self) -> usize {
         self.dynamics.state_dim()
@@ -169,15 +235,12 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
         let rows = population.min(BLOCK);
         self.horizon = horizon;
         self.scratch
-            .resize_with(population.div_ceil(BLOCK), || Scratch {
-                states: vec![0.0; rows * n],
-                next: vec![0.0; rows * n],
-                actions: vec![0.0; rows * m],
-            });
+            .resize_with(population.div_ceil(BLOCK), Scratch::default);
         for s in &mut self.scratch {
             s.states.resize(rows * n, 0.0);
             s.next.resize(rows * n, 0.0);
             s.actions.resize(rows * m, 0.0);
+            s.stage.resize(rows, 0.0);
         }
         Ok(())
     }
@@ -189,7 +252,8 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
     fn evaluate<R: Rng + ?Sized>(
         &mut self,
         state: &[f64],
-        population: &[f64],
+        population: &mut [f64],
+        bounds: Option<&Bounds>,
         costs: &mut [f64],
         _rng: &mut R,
     ) {
@@ -201,14 +265,14 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
         } = self;
         let (horizon, m) = (*horizon, dynamics.action_dim());
         let row_len = horizon * m;
-        let run = |((pop, c), s): ((&[f64], &mut [f64]), &mut Scratch)| {
-            rollout_block(dynamics, cost, state, horizon, pop, c, s);
+        let run = |((pop, c), s): ((&mut [f64], &mut [f64]), &mut Scratch)| {
+            rollout_block(dynamics, cost, state, horizon, bounds, pop, c, s);
         };
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
             population
-                .par_chunks(BLOCK * row_len)
+                .par_chunks_mut(BLOCK * row_len)
                 .zip(costs.par_chunks_mut(BLOCK))
                 .zip(scratch.par_iter_mut())
                 .for_each(run);
@@ -216,7 +280,7 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
         #[cfg(not(feature = "parallel"))]
         {
             population
-                .chunks(BLOCK * row_len)
+                .chunks_mut(BLOCK * row_len)
                 .zip(costs.chunks_mut(BLOCK))
                 .zip(scratch.iter_mut())
                 .for_each(run);
@@ -224,13 +288,16 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
     }
 }
 
-/// One block of deterministic rollouts, time-major.
+/// One block of deterministic rollouts, time-major: per step, gather (and clip) the
+/// block's actions, pay the batched stage cost, step the batch.
+#[allow(clippy::too_many_arguments)]
 fn rollout_block<D: Dynamics, C: Cost>(
     dynamics: &D,
     cost: &C,
     state: &[f64],
     horizon: usize,
-    population: &[f64],
+    bounds: Option<&Bounds>,
+    population: &mut [f64],
     costs: &mut [f64],
     s: &mut Scratch,
 ) {
@@ -239,25 +306,18 @@ fn rollout_block<D: Dynamics, C: Cost>(
     let row_len = horizon * m;
     let (mut states, mut next) = (&mut s.states[..rows * n], &mut s.next[..rows * n]);
     let actions = &mut s.actions[..rows * m];
+    let stage = &mut s.stage[..rows];
     for x in states.chunks_exact_mut(n) {
         x.copy_from_slice(state);
     }
     costs.fill(0.0);
     for t in 0..horizon {
-        for (a, row) in actions
-            .chunks_exact_mut(m)
-            .zip(population.chunks_exact(row_len))
-        {
-            a.copy_from_slice(&row[t * m..(t + 1) * m]);
+        gather(population, row_len, t, m, bounds, 1, actions);
+        cost.stage_cost_batch(states, actions, stage);
+        for (c, &g) in costs.iter_mut().zip(stage.iter()) {
+            *c += g;
         }
         dynamics.step_batch(states, actions, next);
-        for ((c, x), a) in costs
-            .iter_mut()
-            .zip(states.chunks_exact(n))
-            .zip(actions.chunks_exact(m))
-        {
-            *c += cost.stage_cost(x, a);
-        }
         std::mem::swap(&mut states, &mut next);
     }
     for (c, x) in costs.iter_mut().zip(states.chunks_exact(n)) {
@@ -322,6 +382,7 @@ struct ParticleScratch {
     actions: Vec<f64>,
     members: Vec<usize>,
     particle_costs: Vec<f64>,
+    stage: Vec<f64>,
 }
 
 /// Rollouts of a [`SampledDynamics`] with `P` particles per candidate; see the
@@ -403,6 +464,7 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
             s.actions.resize(rows * m, 0.0);
             s.members.resize(rows, 0);
             s.particle_costs.resize(rows, 0.0);
+            s.stage.resize(rows, 0.0);
         }
         self.seeds.resize(blocks, 0);
         Ok(())
@@ -415,7 +477,8 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
     fn evaluate<R: Rng + ?Sized>(
         &mut self,
         state: &[f64],
-        population: &[f64],
+        population: &mut [f64],
+        bounds: Option<&Bounds>,
         costs: &mut [f64],
         rng: &mut R,
     ) {
@@ -437,17 +500,22 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
             *s = rng.next_u64();
         }
         let config = &*config;
-        let run = |(((pop, c), s), &seed): (((&[f64], &mut [f64]), &mut ParticleScratch), &u64)| {
-            let mut noise = NoiseRng::seed_from_u64(seed);
-            particle_block(
-                dynamics, cost, config, state, horizon, shift, pop, c, s, &mut noise,
-            );
-        };
+        let run =
+            |(((pop, c), s), &seed): (((&mut [f64], &mut [f64]), &mut ParticleScratch), &u64)| {
+                let mut noise = NoiseRng::seed_from_u64(seed);
+                let block = Block {
+                    state,
+                    horizon,
+                    shift,
+                    bounds,
+                };
+                particle_block(dynamics, cost, config, &block, pop, c, s, &mut noise);
+            };
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
             population
-                .par_chunks(BLOCK * row_len)
+                .par_chunks_mut(BLOCK * row_len)
                 .zip(costs.par_chunks_mut(BLOCK))
                 .zip(scratch.par_iter_mut())
                 .zip(seeds.par_iter())
@@ -456,7 +524,7 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
         #[cfg(not(feature = "parallel"))]
         {
             population
-                .chunks(BLOCK * row_len)
+                .chunks_mut(BLOCK * row_len)
                 .zip(costs.chunks_mut(BLOCK))
                 .zip(scratch.iter_mut())
                 .zip(seeds.iter())
@@ -465,16 +533,22 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
     }
 }
 
+/// What every block of a particle rollout shares.
+struct Block<'a> {
+    state: &'a [f64],
+    horizon: usize,
+    shift: usize,
+    bounds: Option<&'a Bounds>,
+}
+
 /// One block of particle rollouts: row `k * P + p` is particle `p` of candidate `k`.
 #[allow(clippy::too_many_arguments)]
 fn particle_block<D: SampledDynamics, C: Cost>(
     dynamics: &D,
     cost: &C,
     config: &ParticleConfig,
-    state: &[f64],
-    horizon: usize,
-    shift: usize,
-    population: &[f64],
+    block: &Block<'_>,
+    population: &mut [f64],
     costs: &mut [f64],
     s: &mut ParticleScratch,
     noise: &mut NoiseRng,
@@ -483,43 +557,33 @@ fn particle_block<D: SampledDynamics, C: Cost>(
     let p = config.particles;
     let members_total = dynamics.n_members();
     let rows = costs.len() * p;
-    let row_len = horizon * m;
+    let row_len = block.horizon * m;
     let (mut states, mut next) = (&mut s.states[..rows * n], &mut s.next[..rows * n]);
     let actions = &mut s.actions[..rows * m];
     let members = &mut s.members[..rows];
     let pc = &mut s.particle_costs[..rows];
+    let stage = &mut s.stage[..rows];
     for x in states.chunks_exact_mut(n) {
-        x.copy_from_slice(state);
+        x.copy_from_slice(block.state);
     }
     pc.fill(0.0);
     if config.sampling == TrajectorySampling::Infinity {
         for (i, k) in members.iter_mut().enumerate() {
-            *k = (i % p + shift) % members_total;
+            *k = (i % p + block.shift) % members_total;
         }
     }
-    for t in 0..horizon {
-        for (block, row) in actions
-            .chunks_exact_mut(p * m)
-            .zip(population.chunks_exact(row_len))
-        {
-            let u = &row[t * m..(t + 1) * m];
-            for a in block.chunks_exact_mut(m) {
-                a.copy_from_slice(u);
-            }
-        }
+    for t in 0..block.horizon {
+        gather(population, row_len, t, m, block.bounds, p, actions);
         if config.sampling == TrajectorySampling::PerStep {
             for k in members.iter_mut() {
                 *k = noise.index(members_total);
             }
         }
-        dynamics.sample_step_batch(members, states, actions, next, noise);
-        for ((c, x), a) in pc
-            .iter_mut()
-            .zip(states.chunks_exact(n))
-            .zip(actions.chunks_exact(m))
-        {
-            *c += cost.stage_cost(x, a);
+        cost.stage_cost_batch(states, actions, stage);
+        for (c, &g) in pc.iter_mut().zip(stage.iter()) {
+            *c += g;
         }
+        dynamics.sample_step_batch(members, states, actions, next, noise);
         std::mem::swap(&mut states, &mut next);
     }
     for (c, x) in pc.iter_mut().zip(states.chunks_exact(n)) {
@@ -613,19 +677,19 @@ mod tests {
         // 150 rows: three blocks, the last one partial.
         let (n, h) = (150, 7);
         let mut rng = rng_from_seed(4);
-        let pop: Vec<f64> = (0..n * h).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let mut pop: Vec<f64> = (0..n * h).map(|_| rng.random_range(-1.0..1.0)).collect();
         let cost = QuadraticCost::new(vec![2.0], vec![0.5], Some(vec![3.0])).unwrap();
         let mut r = Rollout::new(Integrator, cost.clone());
         r.prepare(n, h).unwrap();
         let mut costs = vec![0.0; n];
-        r.evaluate(&[0.7], &pop, &mut costs, &mut rng);
+        r.evaluate(&[0.7], &mut pop, None, &mut costs, &mut rng);
         let expected = sequential_costs(0.7, &pop, h, &cost);
         for (a, b) in costs.iter().zip(&expected) {
             assert!((a - b).abs() < 1e-12, "{a} vs {b}");
         }
         // A smaller population through the same buffers.
         let mut few = vec![0.0; 3];
-        r.evaluate(&[0.7], &pop[..3 * h], &mut few, &mut rng);
+        r.evaluate(&[0.7], &mut pop[..3 * h], None, &mut few, &mut rng);
         assert_eq!(&few[..], &costs[..3]);
     }
 
@@ -658,7 +722,7 @@ mod tests {
         r.prepare(4, 3).unwrap();
         let mut costs = [0.0; 4];
         let mut rng = rng_from_seed(1);
-        r.evaluate(&[0.0], &[0.0; 12], &mut costs, &mut rng);
+        r.evaluate(&[0.0], &mut [0.0; 12], None, &mut costs, &mut rng);
         for c in costs {
             assert!((c - 84.0).abs() < 1e-12, "{c}");
         }
@@ -676,7 +740,7 @@ mod tests {
         };
         let mut r = ParticleRollout::new(model, cost, config).unwrap();
         r.prepare(4, 3).unwrap();
-        r.evaluate(&[0.0], &[0.0; 12], &mut costs, &mut rng);
+        r.evaluate(&[0.0], &mut [0.0; 12], None, &mut costs, &mut rng);
         let mean = costs.iter().sum::<f64>() / 4.0;
         // 800 particles; the standard deviation of one particle's cost is about 40, so
         // the mean is 68 +- 1.4.
@@ -708,8 +772,8 @@ mod tests {
         let (mut neutral, mut averse) = (make(0.0), make(2.0));
         let (mut a, mut b) = ([0.0], [0.0]);
         // Same seed, same particles: the costs differ by 2 * (the particles' std).
-        neutral.evaluate(&[0.0], &[0.0], &mut a, &mut rng_from_seed(9));
-        averse.evaluate(&[0.0], &[0.0], &mut b, &mut rng_from_seed(9));
+        neutral.evaluate(&[0.0], &mut [0.0], None, &mut a, &mut rng_from_seed(9));
+        averse.evaluate(&[0.0], &mut [0.0], None, &mut b, &mut rng_from_seed(9));
         // x_1 ~ N(0, 1): E[x^2] = 1, std(x^2) = sqrt(2).
         assert!((a[0] - 1.0).abs() < 0.1, "{}", a[0]);
         assert!(

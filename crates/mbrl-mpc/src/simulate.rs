@@ -9,6 +9,9 @@
 //!     J = sum_{t<T} c(x_t, u_t) + c_T(x_T)   ([`Trajectory::cost`]).
 //! ```
 //!
+//! [`simulate_sampled`] does the same on a stochastic plant, sampling each next state
+//! with [`SampledDynamics::sample_step`] (member 0) from the caller's generator.
+//!
 //! ```
 //! use mbrl_core::control::{Dynamics, QuadraticCost};
 //! use mbrl_mpc::lqr::Lqr;
@@ -25,7 +28,7 @@
 //! assert_eq!(run.len(), 60);
 //! ```
 
-use mbrl_core::control::{Cost, Dynamics};
+use mbrl_core::control::{Cost, Dynamics, SampledDynamics};
 use mbrl_core::error::{Result, check_all_finite, check_dim};
 use mbrl_core::policy::Policy;
 use rand::Rng;
@@ -110,6 +113,54 @@ where
     P::Action: AsRef<[f64]>,
     R: Rng + ?Sized,
 {
+    closed_loop(dynamics, cost, policy, x0, steps, rng, |x, u, next, _| {
+        dynamics.step(x, u, next)
+    })
+}
+
+/// Runs `policy` on the stochastic plant `dynamics` (next states drawn by
+/// [`SampledDynamics::sample_step`] from member 0, with `rng`) from `x0` for `steps`
+/// steps, paying `cost`.
+///
+/// # Errors
+/// As [`simulate`].
+pub fn simulate_sampled<D, C, P, R>(
+    dynamics: &D,
+    cost: &C,
+    policy: &mut P,
+    x0: &[f64],
+    steps: usize,
+    rng: &mut R,
+) -> Result<Trajectory>
+where
+    D: SampledDynamics + ?Sized,
+    C: Cost + ?Sized,
+    P: Policy<[f64]> + ?Sized,
+    P::Action: AsRef<[f64]>,
+    R: Rng + ?Sized,
+{
+    closed_loop(dynamics, cost, policy, x0, steps, rng, |x, u, next, rng| {
+        dynamics.sample_step(0, x, u, next, rng)
+    })
+}
+
+fn closed_loop<D, C, P, R, S>(
+    dynamics: &D,
+    cost: &C,
+    policy: &mut P,
+    x0: &[f64],
+    steps: usize,
+    rng: &mut R,
+    mut step: S,
+) -> Result<Trajectory>
+where
+    D: Dynamics + ?Sized,
+    C: Cost + ?Sized,
+    P: Policy<[f64]> + ?Sized,
+    P::Action: AsRef<[f64]>,
+    R: Rng + ?Sized,
+    S: FnMut(&[f64], &[f64], &mut [f64], &mut R),
+{
     let (n, m) = (dynamics.state_dim(), dynamics.action_dim());
     check_dim("x0", n, x0.len())?;
     check_all_finite("x0", x0)?;
@@ -129,7 +180,7 @@ where
             b.clip(&mut u);
         }
         stage_costs.push(cost.stage_cost(x, &u));
-        dynamics.step(x, &u, &mut next);
+        step(x, &u, &mut next, rng);
         actions.extend_from_slice(&u);
         states.extend_from_slice(&next);
     }
