@@ -27,10 +27,21 @@
 //!   (`mu <- alpha mu_old + (1 - alpha) mu_elite`, the same for `sigma`), repeat
 //!   (Rubinstein & Kroese 2004). Full covariance, quantile elites, a spread floor, box
 //!   bounds (clipping or a truncated normal) and iCEM elite keeping are options.
-//! - **Simulated annealing** and **generalized annealing** (`anneal`): Metropolis
-//!   acceptance `P(accept) = min(1, exp(-(f' - f) / T))` under a cooling schedule `T_k`.
-//! - **Evolutionary algorithms** (`evolution`): a real-valued genetic algorithm and
-//!   CMA-ES.
+//! - **Simulated annealing** ([`anneal`], [`SimulatedAnnealing`]) over any state type
+//!   with a user neighbour `FnMut(&S, T, &mut dyn Rng) -> S`: Metropolis acceptance
+//!   `P(accept) = min(1, exp(-(f' - f) / T_k))` under exponential, linear, logarithmic or
+//!   fast (Cauchy) cooling, reannealing from the best state; [`GaussianAnnealing`] for
+//!   real vectors in a box.
+//! - **Generalized annealing** ([`generalized_annealing`], [`GeneralizedAnnealing`]): the
+//!   method of scipy's `dual_annealing` (Tsallis & Stariolo; Xiang et al.): heavy-tailed
+//!   visits `dx = sigma(T) x / |y|^((q_v - 1)/(3 - q_v))`, generalized acceptance
+//!   `[1 - (1 - q_a) df / T_a]^(1/(1 - q_a))`, and L-BFGS local searches from the best
+//!   points.
+//! - **Evolutionary algorithms** ([`evolution`]): a real-valued [`GeneticAlgorithm`]
+//!   (tournament selection, BLX/SBX/uniform crossover, Gaussian mutation, elitism) and
+//!   [`Cmaes`], Hansen's `(mu/mu_w, lambda)`-CMA-ES: sample `N(m, sigma^2 C)`, move `m`
+//!   to the weighted mean of the best, adapt `sigma` by the length of the evolution path
+//!   and `C` by rank-one and rank-mu updates; IPOP restarts.
 //! - [`test_functions`]: sphere, Rosenbrock, Rastrigin and Ackley in any dimension, with
 //!   gradients.
 //!
