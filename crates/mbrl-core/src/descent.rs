@@ -188,7 +188,9 @@ impl StepState {
 
     /// Applies one update of `rule` with gradient `grad` and learning rate `eta` to
     /// `theta` in place. No allocation. `theta`, `grad` and the state have one length.
-    #[inline]
+    /// (Always inlined, so that a caller may compile it for SIMD lanes inside a function
+    /// built for the CPU's features, as network training does.)
+    #[inline(always)]
     pub fn apply(&mut self, rule: &StepRule, theta: &mut [f64], grad: &[f64], eta: f64) {
         debug_assert_eq!(theta.len(), grad.len());
         debug_assert_eq!(theta.len(), self.first.len());

@@ -8,9 +8,12 @@
 //!
 //! The exponentials of tanh and SiLU are the only transcendental work of a forward pass,
 //! one per hidden unit and sample, and with the standard library's scalar `exp` they cost
-//! as much as the matrix products of a 200-unit layer. [`exp`] is a branch-free
+//! several times the matrix products of a 200-unit layer. [`exp`] is a branch-free
 //! Cody-Waite reduction with a degree-12 polynomial (relative error below `1e-15` on the
-//! range used), written so that the compiler vectorises the loops over a batch.
+//! range used), and the loops over a batch run under `pulp`'s runtime dispatch, compiled
+//! for AVX2 and FMA where the CPU has them (4 lanes of fused multiply-adds) and for the
+//! baseline otherwise, with the same values either way (every operation is exact or
+//! fused, none depends on the lane count).
 //!
 //! ```
 //! use mbrl_uncertainty::nn::Activation;
@@ -70,8 +73,16 @@ impl Activation {
     }
 
     /// Overwrites the pre-activations `z` with `h(z)`.
-    #[inline]
     pub(crate) fn forward(self, z: &mut [f64]) {
+        pulp::Arch::new().dispatch(Lanes {
+            act: self,
+            z,
+            deriv: None,
+        })
+    }
+
+    #[inline(always)]
+    fn forward_lanes(self, z: &mut [f64]) {
         match self {
             Activation::Relu => z.iter_mut().for_each(|v| *v = v.max(0.0)),
             Activation::Tanh => z.iter_mut().for_each(|v| *v = tanh(*v)),
@@ -81,9 +92,17 @@ impl Activation {
 
     /// Overwrites `z` with `h(z)` and writes `h'(z)` into `deriv` (the factor the
     /// backward pass multiplies by).
-    #[inline]
     pub(crate) fn forward_with_derivative(self, z: &mut [f64], deriv: &mut [f64]) {
         debug_assert_eq!(z.len(), deriv.len());
+        pulp::Arch::new().dispatch(Lanes {
+            act: self,
+            z,
+            deriv: Some(deriv),
+        })
+    }
+
+    #[inline(always)]
+    fn forward_with_derivative_lanes(self, z: &mut [f64], deriv: &mut [f64]) {
         match self {
             Activation::Relu => {
                 for (v, d) in z.iter_mut().zip(deriv.iter_mut()) {
@@ -118,11 +137,34 @@ impl Activation {
     }
 }
 
+/// One activation loop, run by `pulp` inside a function compiled for the CPU's SIMD
+/// features: `with_simd` and everything it calls are inlined into it.
+struct Lanes<'a> {
+    act: Activation,
+    z: &'a mut [f64],
+    deriv: Option<&'a mut [f64]>,
+}
+
+impl pulp::WithSimd for Lanes<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        match self.deriv {
+            None => self.act.forward_lanes(self.z),
+            Some(d) => self.act.forward_with_derivative_lanes(self.z, d),
+        }
+    }
+}
+
 /// `e^x`, for `x` clamped to `[-708, 709]` (the range of normal results), to within
 /// `1e-15` relative of the exact value. Branch-free so that loops over it vectorise:
 /// `x = k ln 2 + r` with `k = round(x / ln 2)` (read from the bits of a shifted sum, no
 /// float-to-int conversion), `|r| <= ln 2 / 2`, `e^r` by its Taylor polynomial of degree
-/// 12 (remainder below `2e-16`), and `2^k` built in the exponent bits.
+/// 12 (remainder below `2e-16`) evaluated by Estrin's scheme (a dependency chain of 5
+/// fused multiply-adds instead of Horner's 12), and `2^k` built in the exponent bits.
+/// Every step is a fused multiply-add or an exact bit operation, so the value is the same
+/// whether or not the loop runs on SIMD lanes.
 #[inline(always)]
 pub fn exp(x: f64) -> f64 {
     const LOG2E: f64 = std::f64::consts::LOG2_E;
@@ -131,24 +173,41 @@ pub fn exp(x: f64) -> f64 {
     const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
     // 1.5 * 2^52: adding it rounds to an integer kept in the low mantissa bits.
     const SHIFT: f64 = 6_755_399_441_055_744.0;
+    // 1/n!, n = 0 .. 12.
+    const C: [f64; 13] = [
+        1.0,
+        1.0,
+        0.5,
+        1.666_666_666_666_666_6e-1,
+        4.166_666_666_666_666_4e-2,
+        8.333_333_333_333_333e-3,
+        1.388_888_888_888_889e-3,
+        1.984_126_984_126_984e-4,
+        2.480_158_730_158_73e-5,
+        2.755_731_922_398_589e-6,
+        2.755_731_922_398_589e-7,
+        2.505_210_838_544_172e-8,
+        2.087_675_698_786_81e-9,
+    ];
     let x = x.clamp(-708.0, 709.0);
-    let t = x * LOG2E + SHIFT;
+    let t = x.mul_add(LOG2E, SHIFT);
     let k = t - SHIFT;
-    let r = (x - k * LN2_HI) - k * LN2_LO;
-    // Horner on 1/n!, n = 12 .. 0.
-    let mut p = 2.087_675_698_786_81e-9; // 1/12!
-    p = p * r + 2.505_210_838_544_172e-8; // 1/11!
-    p = p * r + 2.755_731_922_398_589e-7; // 1/10!
-    p = p * r + 2.755_731_922_398_589e-6; // 1/9!
-    p = p * r + 2.480_158_730_158_73e-5; // 1/8!
-    p = p * r + 1.984_126_984_126_984e-4; // 1/7!
-    p = p * r + 1.388_888_888_888_889e-3; // 1/6!
-    p = p * r + 8.333_333_333_333_333e-3; // 1/5!
-    p = p * r + 4.166_666_666_666_666_4e-2; // 1/4!
-    p = p * r + 1.666_666_666_666_666_6e-1; // 1/3!
-    p = p * r + 0.5;
-    p = p * r + 1.0;
-    p = p * r + 1.0;
+    let r = k.mul_add(-LN2_LO, k.mul_add(-LN2_HI, x));
+    let r2 = r * r;
+    let r4 = r2 * r2;
+    let r8 = r4 * r4;
+    let p01 = C[1].mul_add(r, C[0]);
+    let p23 = C[3].mul_add(r, C[2]);
+    let p45 = C[5].mul_add(r, C[4]);
+    let p67 = C[7].mul_add(r, C[6]);
+    let p89 = C[9].mul_add(r, C[8]);
+    let p1011 = C[11].mul_add(r, C[10]);
+    let p03 = p23.mul_add(r2, p01);
+    let p47 = p67.mul_add(r2, p45);
+    let p811 = p1011.mul_add(r2, p89);
+    let p812 = C[12].mul_add(r4, p811);
+    let p07 = p47.mul_add(r4, p03);
+    let p = p812.mul_add(r8, p07);
     // 2^k: the low bits of t hold k in two's complement; shift them into the exponent.
     let scale = f64::from_bits((t.to_bits() << 52).wrapping_add(1023u64 << 52));
     p * scale

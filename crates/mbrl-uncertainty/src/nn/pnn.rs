@@ -198,7 +198,7 @@ impl Pnn {
     }
 
     /// The training loss `L` (data term, weight decay and bound penalty; see
-    /// [`gaussian`](super::gaussian)) of all rows of `data` as one batch, after the
+    /// [the Gaussian head](super::gaussian)) of all rows of `data` as one batch, after the
     /// network's normalisers, and its gradient with respect to [`Pnn::parameters`]
     /// written into `grad`. This is exactly what a training step descends.
     ///

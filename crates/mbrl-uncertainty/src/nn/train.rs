@@ -2,9 +2,9 @@
 //!
 //! Each epoch shuffles the training rows (Fisher-Yates, from the caller's generator) and
 //! visits them in batches of `batch_size`. For each batch the forward and backward
-//! passes give the gradient of the loss `L` of [`gaussian`](super::gaussian), and one
-//! [`StepState::apply`] of the configured [`StepRule`](mbrl_core::descent::StepRule)
-//! (Adam by default) updates all parameters, weights and log-variance bounds together.
+//! passes give the gradient of the loss `L` of [the Gaussian head](super::gaussian), and
+//! one [`StepState::apply`] of the configured [`StepRule`] (Adam by default) updates all
+//! parameters, weights and log-variance bounds together.
 //!
 //! After each epoch the held-out rows give the validation loss, the mean Gaussian
 //! negative log-likelihood per output in standardised units,
@@ -16,7 +16,7 @@
 //! and training stops once `patience` epochs pass without a new best, restoring the
 //! weights of the best epoch (Prechelt, *Early Stopping - But When?*, 1998).
 
-use mbrl_core::descent::StepState;
+use mbrl_core::descent::{StepRule, StepState};
 use mbrl_core::{Error, Result};
 use rand::{Rng, RngExt};
 
@@ -140,6 +140,26 @@ fn validation_nll(
     0.5 * (sum / (n * k) as f64 + LN_2PI)
 }
 
+/// One [`StepState::apply`], run by `pulp` inside a function compiled for the CPU's SIMD
+/// features (the update is element-wise over all parameters: with AVX2 its square roots
+/// and divisions take 4 lanes at a time; the values do not depend on it).
+struct Update<'a> {
+    rule: &'a StepRule,
+    state: &'a mut StepState,
+    theta: &'a mut [f64],
+    grad: &'a [f64],
+    eta: f64,
+}
+
+impl pulp::WithSimd for Update<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        self.state.apply(self.rule, self.theta, self.grad, self.eta);
+    }
+}
+
 /// Rows of standardised data, row-major.
 pub(crate) struct Rows<'a> {
     pub x: &'a [f64],
@@ -196,7 +216,13 @@ pub(crate) fn train<R: Rng + ?Sized>(
                 &mut grad,
             );
             let eta = config.learning_rate.at(state.steps());
-            state.apply(&config.step_rule, theta, &grad, eta);
+            pulp::Arch::new().dispatch(Update {
+                rule: &config.step_rule,
+                state: &mut state,
+                theta,
+                grad: &grad,
+                eta,
+            });
             loss_sum += loss * cols as f64;
         }
         let loss = loss_sum / n as f64;
