@@ -61,6 +61,53 @@ impl MinMax {
     }
 }
 
+/// Visit counts below this read their UCT terms from [`TABLES`].
+const TABLE_LEN: usize = 1024;
+
+/// `sqrt(ln n)`, `1 / n` and `sqrt(1 / n)` for `n < TABLE_LEN`, computed once with the
+/// same operations as the direct formula (so a table entry and a computed value are the
+/// same number): most nodes of a tree have few visits, and a table read replaces a
+/// logarithm, a division and a square root in the inner loop of selection.
+struct Tables {
+    sqrt_ln: [f64; TABLE_LEN],
+    inv: [(f64, f64); TABLE_LEN],
+}
+
+static TABLES: std::sync::LazyLock<Tables> = std::sync::LazyLock::new(|| {
+    let mut t = Tables {
+        sqrt_ln: [0.0; TABLE_LEN],
+        inv: [(0.0, 0.0); TABLE_LEN],
+    };
+    for n in 1..TABLE_LEN {
+        let x = n as f64;
+        t.sqrt_ln[n] = x.ln().sqrt();
+        let inv = 1.0 / x;
+        t.inv[n] = (inv, inv.sqrt());
+    }
+    t
+});
+
+/// `sqrt(ln n)` for `n >= 1`.
+#[inline]
+fn sqrt_ln(tables: &Tables, n: u32) -> f64 {
+    match tables.sqrt_ln.get(n as usize) {
+        Some(&v) => v,
+        None => f64::from(n).ln().sqrt(),
+    }
+}
+
+/// `(1 / n, sqrt(1 / n))` for `n >= 1`.
+#[inline]
+fn inv_and_sqrt(tables: &Tables, n: u32) -> (f64, f64) {
+    match tables.inv.get(n as usize) {
+        Some(&v) => v,
+        None => {
+            let inv = 1.0 / f64::from(n);
+            (inv, inv.sqrt())
+        }
+    }
+}
+
 /// The child of `x` the tree policy picks, or `None` when it prefers a move that has no
 /// child yet (lazy children: the next untried move, whose prior is `1 / n_legal`).
 ///
@@ -101,16 +148,17 @@ pub(crate) fn best_child<L, const NORM: bool>(
     let mut c = node.first_child;
     match settings.policy {
         TreePolicy::Uct(uct) => {
-            let bonus = uct.c * n_parent.ln().sqrt();
+            let tables: &Tables = &TABLES;
+            let bonus = uct.c * sqrt_ln(tables, node.n.max(1));
             while c != NONE {
                 let child = tree.node(c);
                 let score = if child.n == 0 {
                     fpu
                 } else {
-                    let inv = 1.0 / f64::from(child.n);
+                    let (inv, inv_sqrt) = inv_and_sqrt(tables, child.n);
                     let q = child.w * inv;
                     let q = if NORM { scale.apply(q) } else { q };
-                    q + bonus * inv.sqrt()
+                    q + bonus * inv_sqrt
                 };
                 if score > best_score {
                     best_score = score;
