@@ -108,3 +108,8 @@ pub use mcts::{Mcts, MoveStats, SearchResult, SearchTree, Selection};
 pub use mdp::{MdpLabel, MdpMcts, MdpSearchTree, MdpSelection};
 pub use puct::{Puct, PuctC};
 pub use uct::Uct;
+
+/// The examples of `README.md`, run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
