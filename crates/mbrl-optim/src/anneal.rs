@@ -46,7 +46,8 @@
 //!   observer. One iteration is one step: one neighbour, one evaluation.
 //! - [`GaussianAnnealing`]: the convenience for real vectors: a Gaussian neighbour
 //!   whose spread shrinks as `sigma sqrt(T_k / T_0)`, reflected into optional box
-//!   [`Bounds`], minimising any core [`Objective`]. Its steps allocate nothing.
+//!   [`Bounds`], minimising any core [`Objective`]. Its steps allocate nothing (checked
+//!   with a counting allocator in `tests/anneal_evolution_alloc.rs`).
 //!
 //! # Example
 //!

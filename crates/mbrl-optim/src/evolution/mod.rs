@@ -18,6 +18,10 @@
 //!   smooth problems it converges like a second-order method. IPOP restarts with a
 //!   growing population handle multimodal functions.
 //!
+//! Once their buffers have grown (the first generation or two), a generation of either
+//! allocates nothing, the eigendecompositions of CMA-ES included (checked with a counting
+//! allocator in `tests/anneal_evolution_alloc.rs`).
+//!
 //! ```
 //! use mbrl_core::optim::{Stop, minimize};
 //! use mbrl_core::seed::rng_from_seed;
