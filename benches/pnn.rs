@@ -18,6 +18,9 @@
 //! - `pnn_ensemble_step/moments_8000`: the ensemble's moment-matched mean and variance
 //!   (every member on all 8000 rows).
 //!
+//! - `pnn_reference/faer_matmul_forward_shapes_256`: faer's matrix products alone on the
+//!   forward pass's three shapes for 256 samples, the ceiling to read the rates against.
+//!
 //! Before the timings the bench prints the FLOPs per sample of each pass, so that a
 //! throughput converts to a FLOP rate.
 //!
@@ -167,11 +170,52 @@ fn bench_ensemble(c: &mut Criterion) {
     group.finish();
 }
 
+/// The ceiling: faer's matrix product alone on the forward pass's shapes (the three
+/// products of a 2 x 200 network on 256 samples), to read the networks' FLOP rates
+/// against.
+fn bench_matmul(c: &mut Criterion) {
+    use faer::linalg::matmul::matmul;
+    use faer::{Accum, Mat, Par};
+    let cols = 256;
+    let shapes = [(200usize, D), (200, 200), (2 * K, 200)];
+    let ws: Vec<Mat<f64>> = shapes
+        .iter()
+        .map(|&(r, c)| Mat::from_fn(r, c, |i, j| ((i * 31 + j * 17) % 11) as f64 * 0.01))
+        .collect();
+    let xs: Vec<Mat<f64>> = shapes
+        .iter()
+        .map(|&(_, c)| Mat::from_fn(c, cols, |i, j| ((i * 7 + j * 3) % 13) as f64 * 0.01))
+        .collect();
+    let mut outs: Vec<Mat<f64>> = shapes.iter().map(|&(r, _)| Mat::zeros(r, cols)).collect();
+    let flop: usize = shapes.iter().map(|&(r, c)| 2 * r * c * cols).sum();
+    let mut group = c.benchmark_group("pnn_reference");
+    group.throughput(Throughput::Elements(cols as u64));
+    group.bench_function(
+        format!("faer_matmul_forward_shapes_256 ({flop} FLOP)"),
+        |b| {
+            b.iter(|| {
+                for ((w, x), o) in ws.iter().zip(&xs).zip(outs.iter_mut()) {
+                    matmul(
+                        o.as_mut(),
+                        Accum::Replace,
+                        w.as_ref(),
+                        x.as_ref(),
+                        1.0,
+                        Par::Seq,
+                    );
+                }
+                black_box(outs[0][(0, 0)])
+            })
+        },
+    );
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(5));
-    targets = bench_train, bench_forward, bench_ensemble
+    targets = bench_train, bench_forward, bench_ensemble, bench_matmul
 }
 criterion_main!(benches);
