@@ -314,7 +314,10 @@ impl<G: Game, E: Evaluator<G>> SearchTree<G, E> {
     }
 
     /// One simulation from the root position: the four phases. Returns the node where
-    /// it ended (the evaluated leaf).
+    /// it ended (the evaluated leaf). Before the phases, a full arena is grown (and
+    /// rebuilt in breadth-first order, see [`Tree::grow_in_breadth_first_order`]), so
+    /// node ids from before this call may have changed; those of [`SearchTree::path`]
+    /// are valid until the next one.
     ///
     /// # Errors
     /// No root was set; an evaluator error (see [`SearchTree::simulate`]).
@@ -324,6 +327,7 @@ impl<G: Game, E: Evaluator<G>> SearchTree<G, E> {
             return Err(Error::invalid("root", "none", "call `set_root` first"));
         };
         let mut state = root.clone();
+        self.tree.grow_in_breadth_first_order(1);
         let leaf = match self.select(&mut state) {
             Selection::Leaf(id) => id,
             Selection::Expand(parent) => self.expand(parent, &mut state),

@@ -466,6 +466,7 @@ where
         if !self.has_root {
             return Err(Error::invalid("root", "none", "call `set_root` first"));
         }
+        self.tree.grow_in_breadth_first_order(2);
         let selection = self.select(mdp, rng);
         let (end, value) = match self.expand(selection, mdp, rng) {
             Ok(leaf) => (leaf, self.simulate(leaf, mdp, rng)?),

@@ -2,6 +2,8 @@
 //! across thread counts), tree reuse, the budgets, root noise, the temperature, the
 //! principal variation and the dump.
 
+use std::collections::HashMap;
+use std::fmt::Debug;
 use std::time::Duration;
 
 use mbrl_core::Error;
@@ -15,6 +17,37 @@ use mbrl_mcts::{
     RandomRollout, SearchTree, TreePolicy, Uct,
 };
 use rand::{Rng, RngExt};
+
+/// Where simulations ended, keyed by the labels of the path from the root (node ids
+/// change when the arena grows: it is rebuilt in breadth-first order).
+#[derive(Default)]
+struct Ends(HashMap<Vec<String>, u32>);
+
+impl Ends {
+    /// Records the end of a simulation whose path is `path`.
+    fn record<L: Debug>(&mut self, tree: &Tree<L>, path: &[NodeId]) {
+        let key = path
+            .iter()
+            .map(|&id| format!("{:?}", tree.node(id).label()))
+            .collect();
+        *self.0.entry(key).or_insert(0) += 1;
+    }
+
+    /// The number of simulations that ended at each node, in arena order.
+    fn per_node<L: Debug>(&self, tree: &Tree<L>) -> Vec<u32> {
+        let mut out = vec![0; tree.len()];
+        let mut stack = vec![(ROOT, vec![format!("{:?}", tree.node(ROOT).label())])];
+        while let Some((id, key)) = stack.pop() {
+            out[id as usize] = self.0.get(&key).copied().unwrap_or(0);
+            for c in tree.children(id) {
+                let mut k = key.clone();
+                k.push(format!("{:?}", tree.node(c).label()));
+                stack.push((c, k));
+            }
+        }
+        out
+    }
+}
 
 /// Checks `N(x) = sum of N(children) + (simulations that ended at x)` at every node,
 /// with the end points recorded by the caller.
@@ -61,14 +94,13 @@ fn game_invariants<E: Evaluator<TicTacToe> + Clone>(config: MctsConfig, evaluato
     let mut rng = rng_from_seed(7);
     // The root is evaluated without a visit: no simulation ends there.
     tree.prepare_root(&mut rng).unwrap();
-    let mut ends = Vec::new();
+    let mut record = Ends::default();
     for _ in 0..sims {
-        let leaf = tree.simulation(&mut rng).unwrap() as usize;
-        if ends.len() < tree.tree().len() {
-            ends.resize(tree.tree().len(), 0);
-        }
-        ends[leaf] += 1;
+        let leaf = tree.simulation(&mut rng).unwrap();
+        assert_eq!(tree.path().last(), Some(&leaf));
+        record.record(tree.tree(), tree.path());
     }
+    let ends = record.per_node(tree.tree());
     assert_eq!(tree.tree().node(ROOT).visits(), sims);
     check_visit_identity(tree.tree(), &ends);
     tree.tree().check_invariants(0.0, 1.0).unwrap();
@@ -135,10 +167,12 @@ fn invariants_hold_under_a_node_cap_and_the_cap_is_kept() {
     let mut tree = SearchTree::new(&config, RandomRollout::new()).unwrap();
     tree.set_root(&TicTacToe::new()).unwrap();
     let mut rng = rng_from_seed(8);
-    let mut ends = vec![0u32; 50];
+    let mut record = Ends::default();
     for _ in 0..5000 {
-        ends[tree.simulation(&mut rng).unwrap() as usize] += 1;
+        tree.simulation(&mut rng).unwrap();
+        record.record(tree.tree(), tree.path());
     }
+    let ends = record.per_node(tree.tree());
     assert_eq!(tree.tree().len(), 50);
     check_visit_identity(tree.tree(), &ends);
     tree.tree().check_invariants(0.0, 1.0).unwrap();
@@ -165,12 +199,12 @@ fn invariants_hold_in_mdp_trees_with_chance_nodes() {
         let mut tree = MdpSearchTree::new(&config, RandomRollout::new(), Chain::S0).unwrap();
         tree.set_root(&chain, &Chain::S0).unwrap();
         let mut rng = rng_from_seed(9);
-        let mut ends = Vec::new();
+        let mut record = Ends::default();
         for _ in 0..4000 {
-            let leaf = tree.simulation(&chain, &mut rng).unwrap() as usize;
-            ends.resize(tree.tree().len().max(ends.len()), 0);
-            ends[leaf] += 1;
+            tree.simulation(&chain, &mut rng).unwrap();
+            record.record(tree.tree(), tree.path());
         }
+        let ends = record.per_node(tree.tree());
         check_visit_identity(tree.tree(), &ends);
         // One reward of 1 at most, discounted: returns lie in [0, 1].
         tree.tree().check_invariants(0.0, 1.0).unwrap();
