@@ -72,6 +72,22 @@ fn same_seed_same_weights_and_predictions() {
     assert_eq!(predictions(&a, &grid()), predictions(&a2, &grid()));
 }
 
+#[test]
+fn threads_predicting_at_once_get_the_same_numbers() {
+    let d = data(300, 3);
+    let mut net = small().build().unwrap();
+    net.fit(&d, &mut rng_from_seed(4)).unwrap();
+    let x: Vec<f64> = grid().repeat(20); // 1000 rows, four prediction blocks
+    let alone = predictions(&net, &x);
+    let together: Vec<(Vec<f64>, Vec<f64>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..4).map(|_| s.spawn(|| predictions(&net, &x))).collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    for p in together {
+        assert_eq!(p, alone);
+    }
+}
+
 #[cfg(feature = "serde")]
 #[test]
 fn serde_round_trip_predicts_identically() {

@@ -25,10 +25,11 @@
 //!
 //! One network's variance is **aleatoric**: it learns the noise of the data, including
 //! noise that changes with the input (heteroscedastic). Its **epistemic** uncertainty is
-//! reported as 0; an ensemble of networks, each trained on its own bootstrap resample
-//! from its own initial weights, measures it by the members' disagreement. That ensemble
-//! of 5 is PETS's "PE" model, and trajectory sampling propagates each particle through
-//! one member.
+//! reported as 0; an [`Ensemble`](crate::ensemble::Ensemble) of networks, each trained
+//! on its own bootstrap resample from its own initial weights, measures it by the members'
+//! disagreement. That ensemble of 5 is PETS's "PE" model, and trajectory sampling
+//! propagates each particle through one member
+//! ([`predict_member_into`](mbrl_core::model::ProbabilisticRegressor::predict_member_into)).
 //!
 //! The forward and backward passes work on whole batches with faer's matrix products
 //! (one sample per column), and prediction reuses buffers, so it allocates nothing once

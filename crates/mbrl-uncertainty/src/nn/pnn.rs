@@ -68,7 +68,8 @@ impl std::fmt::Debug for Pool {
 /// Made by [`PnnConfig::build`], fitted by [`Regressor::fit`]. As a single network it
 /// reports its whole predictive variance as aleatoric (the head's `e^s`) and an epistemic
 /// variance of 0: epistemic uncertainty comes from an ensemble of networks
-/// (a bootstrapped ensemble of `Pnn`s is PETS's probabilistic ensemble).
+/// (an [`Ensemble`](crate::ensemble::Ensemble) of 5 `Pnn`s on bootstrap resamples is
+/// PETS's probabilistic ensemble).
 ///
 /// Prediction takes `&self` and draws its buffers from an internal pool (a mutex held
 /// only to pop and push a workspace), so after the first call it allocates nothing, and
