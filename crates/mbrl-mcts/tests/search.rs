@@ -577,7 +577,9 @@ fn a_time_budget_stops_the_search() {
     let result = mcts
         .search(&ConnectFour::new(), &mut rng_from_seed(14))
         .unwrap();
-    assert!(result.simulations() > 100, "{}", result.simulations());
+    // The clock is read every 16 simulations, from the first one on.
+    assert!(result.simulations() >= 16, "{}", result.simulations());
+    assert!(result.simulations() < u64::from(u32::MAX));
     assert!(
         result.elapsed() < Duration::from_secs(2),
         "{:?}",
