@@ -84,6 +84,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod agent;
 pub mod cem;
 pub mod learned;
 pub mod lqr;
@@ -94,6 +95,10 @@ pub mod rollout;
 pub mod shooting;
 pub mod simulate;
 
+pub use agent::{
+    Agent, AgentConfig, AgentState, ControlTask, Episode, EpisodeObserver, EpisodeRecord,
+    ModelEvaluator, Planning,
+};
 pub use cem::{ShootingCem, ShootingCemConfig};
 pub use learned::{LearnedConfig, LearnedDynamics, Sampling};
 pub use lqr::{FiniteHorizonLqr, LinearDynamics, LinearPolicy, Lqr, LqrConfig, finite_horizon};

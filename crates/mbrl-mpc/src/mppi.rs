@@ -123,12 +123,12 @@ impl Default for MppiConfig {
 }
 
 /// The sampling noise in force.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Noise {
-    /// Independent noise with this standard deviation per coordinate of the plan.
+    /// Independent noise with the standard deviation `std` per coordinate of the plan.
     Diagonal,
-    /// `L z` per action, `Sigma^{-1}` for the control cost (both `m x m`, row-major).
-    Full { chol: Vec<f64>, inverse: Vec<f64> },
+    /// `L z` per action, `Sigma^{-1}` for the control cost (`chol`, `inverse`).
+    Full,
 }
 
 /// MPPI in ask-and-tell form; see the [module docs](self).
@@ -142,6 +142,10 @@ pub struct Mppi {
     std: Vec<f64>,
     configured: Noise,
     noise: Noise,
+    /// The Cholesky factor `L` of the configured covariance and its inverse (`m x m`,
+    /// row-major; empty without a covariance).
+    chol: Vec<f64>,
+    inverse: Vec<f64>,
     weights: Vec<f64>,
     scores: Vec<f64>,
     update: Vec<f64>,
@@ -169,6 +173,7 @@ impl Mppi {
         check_non_negative("control_cost", config.control_cost)?;
         let m = action_dim;
         let dim = horizon * m;
+        let (mut chol, mut inverse) = (Vec::new(), Vec::new());
         let configured = match &config.covariance {
             None => Noise::Diagonal,
             Some(cov) => {
@@ -196,15 +201,15 @@ impl Mppi {
                 })?;
                 let l = llt.L();
                 let inv = llt.inverse();
-                let mut chol = vec![0.0; m * m];
-                let mut inverse = vec![0.0; m * m];
+                chol = vec![0.0; m * m];
+                inverse = vec![0.0; m * m];
                 for i in 0..m {
                     for j in 0..m {
                         chol[i * m + j] = if j <= i { l[(i, j)] } else { 0.0 };
                         inverse[i * m + j] = inv[(i, j)];
                     }
                 }
-                Noise::Full { chol, inverse }
+                Noise::Full
             }
         };
         let n = config.population;
@@ -213,8 +218,10 @@ impl Mppi {
             m,
             mean: vec![0.0; dim],
             std: vec![config.noise_std; dim],
-            noise: configured.clone(),
+            noise: configured,
             configured,
+            chol,
+            inverse,
             weights: vec![0.0; n],
             scores: vec![0.0; n],
             update: vec![0.0; dim],
@@ -264,6 +271,7 @@ impl AskTell for Mppi {
             *s = rng.next_u64();
         }
         let (mean, std, noise, m) = (&self.mean[..], &self.std[..], &self.noise, self.m);
+        let chol = &self.chol[..];
         let fill = |(block, &seed): (&mut [f64], &u64)| {
             let mut g = NoiseRng::seed_from_u64(seed);
             match noise {
@@ -272,7 +280,7 @@ impl AskTell for Mppi {
                         g.fill_gaussian_row(mean, std, row);
                     }
                 }
-                Noise::Full { chol, .. } => {
+                Noise::Full => {
                     let zig = &*ZIGGURAT;
                     for row in block.chunks_exact_mut(d) {
                         for (a, u) in row.chunks_exact_mut(m).zip(mean.chunks_exact(m)) {
@@ -338,7 +346,8 @@ impl AskTell for Mppi {
                         }
                     }
                 }
-                Noise::Full { inverse, .. } => {
+                Noise::Full => {
+                    let inverse = &self.inverse;
                     for (v, u) in row.chunks_exact(m).zip(self.mean.chunks_exact(m)) {
                         for i in 0..m {
                             let mut acc = 0.0;
@@ -399,7 +408,7 @@ impl AskTell for Mppi {
             }
             None => {
                 self.std.fill(self.config.noise_std);
-                self.noise = self.configured.clone();
+                self.noise = self.configured;
             }
         }
         self.mean.copy_from_slice(mean);
