@@ -138,13 +138,17 @@ fn report(data: &GpData) {
 fn bench_gp(c: &mut Criterion) {
     for (n, d) in [(200, 1), (1000, 1), (3000, 1), (1000, 4)] {
         let data = load(n, d);
-        report(&data);
         let id = format!("n{n}_d{d}");
+        // The report runs once, and only when a benchmark of this size is selected.
+        let reported = std::cell::Cell::new(false);
         let mut group = c.benchmark_group("gp");
         if n >= 3000 {
             group.sample_size(10);
         }
         group.bench_function(BenchmarkId::new("fit_fixed", &id), |b| {
+            if !reported.replace(true) {
+                report(&data);
+            }
             let mut rng = rng_from_seed(0);
             b.iter(|| {
                 let mut g = gp(false);
@@ -158,6 +162,9 @@ fn bench_gp(c: &mut Criterion) {
         let (mut mean, mut epi, mut ale, mut std) =
             (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
         group.bench_function(BenchmarkId::new("predict_mean_std", &id), |b| {
+            if !reported.replace(true) {
+                report(&data);
+            }
             b.iter(|| {
                 fixed
                     .predict_var_into(black_box(&data.test_x), &mut mean, &mut epi, &mut ale)
@@ -174,6 +181,9 @@ fn bench_gp(c: &mut Criterion) {
             group.warm_up_time(Duration::from_millis(1));
         }
         group.bench_function(BenchmarkId::new("fit_optimized", &id), |b| {
+            if !reported.replace(true) {
+                report(&data);
+            }
             let mut rng = rng_from_seed(0);
             b.iter(|| {
                 let mut g = gp(true);

@@ -76,7 +76,9 @@ pub mod explore;
 pub mod features;
 pub mod gp;
 mod linalg;
+pub mod nn;
 pub mod normalize;
+mod simd;
 
 /// The README's example, compiled and run as a doctest.
 #[cfg(doctest)]

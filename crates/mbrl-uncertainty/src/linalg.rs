@@ -7,19 +7,13 @@ use faer::linalg::cholesky::llt;
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::{Accum, MatMut, MatRef, Par};
 
-/// The parallelism of faer's kernels: rayon's pool under the `parallel` feature (the
-/// blocked algorithms split their output between threads, never a reduction, so results
-/// do not depend on the number of threads), sequential otherwise.
+/// The parallelism of faer's kernels: always sequential. faer's parallel kernels split
+/// their work by the number of threads, which changes the rounding; the crate
+/// parallelises over fixed blocks of its own instead (test points, kernel-matrix
+/// columns, ensemble members), so that results do not depend on the number of threads.
 #[inline]
 pub(crate) fn par() -> Par {
-    #[cfg(feature = "parallel")]
-    {
-        Par::rayon(0)
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        Par::Seq
-    }
+    Par::Seq
 }
 
 /// A column-major view of `a` (`rows x cols`).

@@ -104,3 +104,108 @@ fn kernel_gradients_match_finite_differences_pointwise() {
         );
     }
 }
+
+/// A user kernel that implements only the required methods: the batch methods fall back
+/// to the scalar ones.
+#[derive(Debug, Clone)]
+struct Plain<K>(K);
+
+impl<K: Kernel> Kernel for Plain<K> {
+    fn n_params(&self) -> usize {
+        self.0.n_params()
+    }
+    fn log_params(&self, out: &mut [f64]) {
+        self.0.log_params(out)
+    }
+    fn set_log_params(&mut self, p: &[f64]) {
+        self.0.set_log_params(p)
+    }
+    fn describe(&self, out: &mut Vec<mbrl_uncertainty::gp::Hyperparameter>) {
+        self.0.describe(out)
+    }
+    fn validate(&self, input_dim: Option<usize>) -> mbrl_core::Result<()> {
+        self.0.validate(input_dim)
+    }
+    fn eval(&self, x: &[f64], y: &[f64], same: bool) -> f64 {
+        self.0.eval(x, y, same)
+    }
+    fn eval_grad(&self, x: &[f64], y: &[f64], same: bool, g: &mut [f64]) -> f64 {
+        self.0.eval_grad(x, y, same, g)
+    }
+}
+
+#[test]
+fn batch_kernels_agree_with_the_scalar_definitions() {
+    let mut rng = rng_from_seed(4);
+    let (n, d) = (37, 3);
+    let xs: Vec<f64> = (0..n * d).map(|_| rng.random_range(-2.0..2.0)).collect();
+    let y = xs[5 * d..6 * d].to_vec();
+    let w: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    fn compare<K: Kernel>(k: K, xs: &[f64], y: &[f64], w: &[f64]) {
+        let n = w.len();
+        let d = y.len();
+        let mut scratch = vec![0.0; k.scratch_columns() * n];
+        let mut out = vec![0.0; n];
+        k.eval_rows(xs, y, Some(5), &mut out, &mut scratch);
+        let p = k.n_params();
+        let mut acc = vec![0.0; p];
+        k.grad_rows(xs, y, Some(5), w, &mut acc, &mut scratch);
+        let mut want = vec![0.0; p];
+        let mut g = vec![0.0; p];
+        for i in 0..n {
+            let x = &xs[i * d..(i + 1) * d];
+            let v = k.eval(x, y, i == 5);
+            assert!(
+                (out[i] - v).abs() <= 1e-14 * v.abs().max(1.0),
+                "{k:?} row {i}"
+            );
+            k.eval_grad(x, y, i == 5, &mut g);
+            for j in 0..p {
+                want[j] += w[i] * g[j];
+            }
+        }
+        for j in 0..p {
+            assert!(
+                (acc[j] - want[j]).abs() <= 1e-12 * want[j].abs().max(1.0),
+                "{k:?} param {j}"
+            );
+        }
+    }
+    compare(Rbf::ard(vec![0.5, 1.0, 2.0]), &xs, &y, &w);
+    compare(
+        Constant::new(2.0) * Rbf::new(0.8) + White::new(0.1),
+        &xs,
+        &y,
+        &w,
+    );
+    compare(
+        Matern32::ard(vec![0.7, 1.3, 0.9]) * Matern52::new(1.1),
+        &xs,
+        &y,
+        &w,
+    );
+    compare(
+        DotProduct::new(0.4) + Constant::new(0.5) * Matern52::ard(vec![1.0, 2.0, 3.0]),
+        &xs,
+        &y,
+        &w,
+    );
+    let d1: Vec<f64> = xs[..n].to_vec();
+    compare(
+        Constant::new(1.5) * Matern32::new(0.6) + White::new(0.2),
+        &d1,
+        &d1[3..4],
+        &w,
+    );
+
+    // And a kernel without batch methods gives the same likelihood and gradient.
+    let (x, yv) = problem();
+    let k = Constant::new(1.3) * Matern52::ard(vec![0.6, 1.9]) + White::new(0.03);
+    let (mut g1, mut g2) = (vec![0.0; 4], vec![0.0; 4]);
+    let a = log_marginal_likelihood(&k, &x, 2, &yv, 1e-6, Some(&mut g1)).unwrap();
+    let b = log_marginal_likelihood(&Plain(k), &x, 2, &yv, 1e-6, Some(&mut g2)).unwrap();
+    assert!((a - b).abs() < 1e-10 * a.abs());
+    for j in 0..4 {
+        assert!((g1[j] - g2[j]).abs() < 1e-9 * g1[j].abs().max(1.0));
+    }
+}

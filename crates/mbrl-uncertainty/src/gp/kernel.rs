@@ -127,6 +127,96 @@ pub trait Kernel: Clone + Debug + Send + Sync {
             .map(|h| (h.lower.ln(), h.upper.ln(), h.fixed))
             .collect()
     }
+
+    /// The scratch columns (each as long as the batch) that [`Kernel::eval_rows`] and
+    /// [`Kernel::grad_rows`] use. Default: 0.
+    fn scratch_columns(&self) -> usize {
+        0
+    }
+
+    /// `out[i] = k(x_i, y)` for the rows `x_i` of `xs` (each `y.len()` long, row-major),
+    /// where row `same` (if any) is the same training sample as `y`. `scratch` holds at
+    /// least [`Kernel::scratch_columns`]` * out.len()` numbers. This is what kernel
+    /// matrices are built with, one column at a time. The default calls
+    /// [`Kernel::eval`] per row; the kernels of this crate override it with vectorised
+    /// code.
+    fn eval_rows(
+        &self,
+        xs: &[f64],
+        y: &[f64],
+        same: Option<usize>,
+        out: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        let _ = scratch;
+        let d = y.len();
+        for (i, (o, x)) in out.iter_mut().zip(xs.chunks_exact(d)).enumerate() {
+            *o = self.eval(x, y, same == Some(i));
+        }
+    }
+
+    /// `acc[p] += sum_i w_i dk(x_i, y) / dlog theta_p` over the rows `x_i` of `xs` (as
+    /// in [`Kernel::eval_rows`]): one column's share of the traces `tr(W dK/dtheta)` of
+    /// the log-marginal-likelihood gradient. The default calls [`Kernel::eval_grad`] per
+    /// row (and allocates one gradient buffer).
+    fn grad_rows(
+        &self,
+        xs: &[f64],
+        y: &[f64],
+        same: Option<usize>,
+        w: &[f64],
+        acc: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        let _ = scratch;
+        let d = y.len();
+        let mut g = vec![0.0; self.n_params()];
+        for (i, (wi, x)) in w.iter().zip(xs.chunks_exact(d)).enumerate() {
+            self.eval_grad(x, y, same == Some(i), &mut g);
+            for (a, gk) in acc.iter_mut().zip(&g) {
+                *a += wi * gk;
+            }
+        }
+    }
+}
+
+/// `sum_i a_i` with four partial sums (vectorisable, and the same on every run).
+#[inline(always)]
+pub(crate) fn sum(a: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let chunks = a.chunks_exact(4);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for k in 0..4 {
+            s[k] += c[k];
+        }
+    }
+    let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+    for v in rest {
+        t += v;
+    }
+    t
+}
+
+/// `sum_i a_i b_i` with four partial sums.
+#[inline(always)]
+pub(crate) fn dot(a: &[f64], b: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let ca = a.chunks_exact(4);
+    let cb = b.chunks_exact(4);
+    let (ra, rb) = (ca.remainder(), cb.remainder());
+    for (x, y) in ca.zip(cb) {
+        for k in 0..4 {
+            s[k] += x[k] * y[k];
+        }
+    }
+    let mut t = (s[0] + s[1]) + (s[2] + s[3]);
+    for (x, y) in ra.iter().zip(rb) {
+        t += x * y;
+    }
+    t
 }
 
 fn check_hyper(name: &'static str, value: f64, bounds: (f64, f64), fixed: bool) -> Result<()> {
@@ -208,6 +298,65 @@ impl LengthScales {
             for (((g, a), b), i) in grad.iter_mut().zip(x).zip(y).zip(&self.inv) {
                 let d = (a - b) * i;
                 *g = c * d * d;
+            }
+        }
+    }
+
+    /// `out[i] = r^2(x_i, y)` for the rows of `xs`.
+    #[inline(always)]
+    fn r2_rows(&self, xs: &[f64], y: &[f64], out: &mut [f64]) {
+        let d = y.len();
+        if d == 1 {
+            let (y0, s) = (y[0], self.inv[0] * self.inv[0]);
+            for (o, x) in out.iter_mut().zip(xs) {
+                let t = x - y0;
+                *o = t * t * s;
+            }
+        } else if self.inv.len() == 1 {
+            let s = self.inv[0] * self.inv[0];
+            for (o, x) in out.iter_mut().zip(xs.chunks_exact(d)) {
+                let mut acc = 0.0;
+                for (a, b) in x.iter().zip(y) {
+                    let t = a - b;
+                    acc += t * t;
+                }
+                *o = acc * s;
+            }
+        } else {
+            for (o, x) in out.iter_mut().zip(xs.chunks_exact(d)) {
+                let mut acc = 0.0;
+                for ((a, b), i) in x.iter().zip(y).zip(&self.inv) {
+                    let t = (a - b) * i;
+                    acc += t * t;
+                }
+                *o = acc;
+            }
+        }
+    }
+
+    /// `acc[0] += sum_i c_i r^2_i` (isotropic) or `acc[k] += sum_i c_i (x_ik - y_k)^2 /
+    /// l_k^2` (ARD), where `cr` holds `c_i r^2_i` and `c` holds `c_i`; `tmp` is scratch.
+    #[inline(always)]
+    fn grad_rows(
+        &self,
+        xs: &[f64],
+        y: &[f64],
+        c: &[f64],
+        cr: &[f64],
+        tmp: &mut [f64],
+        acc: &mut [f64],
+    ) {
+        if self.inv.len() == 1 {
+            acc[0] += sum(cr);
+        } else {
+            let d = y.len();
+            for (k, a) in acc.iter_mut().enumerate().take(d) {
+                let (yk, ik) = (y[k], self.inv[k]);
+                for (t, x) in tmp.iter_mut().zip(xs.chunks_exact(d)) {
+                    let u = (x[k] - yk) * ik;
+                    *t = u * u;
+                }
+                *a += dot(c, tmp);
             }
         }
     }
@@ -323,6 +472,37 @@ macro_rules! stationary {
             fn diag(&self, _x: &[f64]) -> (f64, f64) {
                 (1.0, 0.0)
             }
+            fn scratch_columns(&self) -> usize {
+                3
+            }
+            fn eval_rows(
+                &self,
+                xs: &[f64],
+                y: &[f64],
+                _same: Option<usize>,
+                out: &mut [f64],
+                _scratch: &mut [f64],
+            ) {
+                self.ls.r2_rows(xs, y, out);
+                crate::simd::map(out, |r2| Self::profile(r2).0);
+            }
+            fn grad_rows(
+                &self,
+                xs: &[f64],
+                y: &[f64],
+                _same: Option<usize>,
+                w: &[f64],
+                acc: &mut [f64],
+                scratch: &mut [f64],
+            ) {
+                let n = w.len();
+                let (c, rest) = scratch.split_at_mut(n);
+                let (cr, rest) = rest.split_at_mut(n);
+                let tmp = &mut rest[..n];
+                self.ls.r2_rows(xs, y, cr);
+                crate::simd::grad_factors(c, cr, w, |r2| Self::profile(r2).1);
+                self.ls.grad_rows(xs, y, c, cr, tmp, acc);
+            }
         }
     };
 }
@@ -352,7 +532,7 @@ impl Rbf {
     /// `(k, c)` with `k(r^2)` and `dk/dlog l_d = c (x_d - y_d)^2 / l_d^2`.
     #[inline(always)]
     fn profile(r2: f64) -> (f64, f64) {
-        let k = (-0.5 * r2).exp();
+        let k = crate::simd::exp(-0.5 * r2);
         (k, k)
     }
 }
@@ -361,7 +541,7 @@ impl Matern32 {
     #[inline(always)]
     fn profile(r2: f64) -> (f64, f64) {
         let s = (3.0 * r2).sqrt();
-        let e = (-s).exp();
+        let e = crate::simd::exp(-s);
         ((1.0 + s) * e, 3.0 * e)
     }
 }
@@ -370,7 +550,7 @@ impl Matern52 {
     #[inline(always)]
     fn profile(r2: f64) -> (f64, f64) {
         let s = (5.0 * r2).sqrt();
-        let e = (-s).exp();
+        let e = crate::simd::exp(-s);
         ((1.0 + s + s * s / 3.0) * e, 5.0 / 3.0 * (1.0 + s) * e)
     }
 }
@@ -447,6 +627,20 @@ impl Kernel for Constant {
     #[inline]
     fn diag(&self, _x: &[f64]) -> (f64, f64) {
         (self.value, 0.0)
+    }
+    fn eval_rows(&self, _: &[f64], _: &[f64], _: Option<usize>, out: &mut [f64], _: &mut [f64]) {
+        out.fill(self.value);
+    }
+    fn grad_rows(
+        &self,
+        _: &[f64],
+        _: &[f64],
+        _: Option<usize>,
+        w: &[f64],
+        acc: &mut [f64],
+        _: &mut [f64],
+    ) {
+        acc[0] += self.value * sum(w);
     }
 }
 
@@ -525,6 +719,25 @@ impl Kernel for White {
     fn diag(&self, _x: &[f64]) -> (f64, f64) {
         (0.0, self.noise)
     }
+    fn eval_rows(&self, _: &[f64], _: &[f64], same: Option<usize>, out: &mut [f64], _: &mut [f64]) {
+        out.fill(0.0);
+        if let Some(j) = same {
+            out[j] = self.noise;
+        }
+    }
+    fn grad_rows(
+        &self,
+        _: &[f64],
+        _: &[f64],
+        same: Option<usize>,
+        w: &[f64],
+        acc: &mut [f64],
+        _: &mut [f64],
+    ) {
+        if let Some(j) = same {
+            acc[0] += self.noise * w[j];
+        }
+    }
 }
 
 /// The (inhomogeneous) linear kernel `sigma_0^2 + x . y` (scikit-learn's `DotProduct`):
@@ -601,6 +814,17 @@ impl Kernel for DotProduct {
         grad[0] = 2.0 * self.sigma0 * self.sigma0;
         self.eval(x, y, same)
     }
+    fn grad_rows(
+        &self,
+        _: &[f64],
+        _: &[f64],
+        _: Option<usize>,
+        w: &[f64],
+        acc: &mut [f64],
+        _: &mut [f64],
+    ) {
+        acc[0] += 2.0 * self.sigma0 * self.sigma0 * sum(w);
+    }
 }
 
 /// `k_a + k_b`. Hyperparameters: those of `a`, then those of `b`.
@@ -661,6 +885,37 @@ impl<A: Kernel, B: Kernel> Kernel for Sum<A, B> {
         let (la, na) = self.a.diag(x);
         let (lb, nb) = self.b.diag(x);
         (la + lb, na + nb)
+    }
+    fn scratch_columns(&self) -> usize {
+        1 + self.a.scratch_columns().max(self.b.scratch_columns())
+    }
+    fn eval_rows(
+        &self,
+        xs: &[f64],
+        y: &[f64],
+        same: Option<usize>,
+        out: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        let (tmp, rest) = scratch.split_at_mut(out.len());
+        self.a.eval_rows(xs, y, same, out, rest);
+        self.b.eval_rows(xs, y, same, tmp, rest);
+        for (o, t) in out.iter_mut().zip(tmp.iter()) {
+            *o += t;
+        }
+    }
+    fn grad_rows(
+        &self,
+        xs: &[f64],
+        y: &[f64],
+        same: Option<usize>,
+        w: &[f64],
+        acc: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        let (l, r) = acc.split_at_mut(self.na);
+        self.a.grad_rows(xs, y, same, w, l, scratch);
+        self.b.grad_rows(xs, y, same, w, r, scratch);
     }
 }
 
@@ -731,6 +986,50 @@ impl<A: Kernel, B: Kernel> Kernel for Product<A, B> {
         let (lb, nb) = self.b.diag(x);
         let latent = la * lb;
         (latent, ((la + na) * (lb + nb) - latent).max(0.0))
+    }
+    fn scratch_columns(&self) -> usize {
+        2 + self.a.scratch_columns().max(self.b.scratch_columns())
+    }
+    fn eval_rows(
+        &self,
+        xs: &[f64],
+        y: &[f64],
+        same: Option<usize>,
+        out: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        let (tmp, rest) = scratch.split_at_mut(out.len());
+        self.a.eval_rows(xs, y, same, out, rest);
+        self.b.eval_rows(xs, y, same, tmp, rest);
+        for (o, t) in out.iter_mut().zip(tmp.iter()) {
+            *o *= t;
+        }
+    }
+    fn grad_rows(
+        &self,
+        xs: &[f64],
+        y: &[f64],
+        same: Option<usize>,
+        w: &[f64],
+        acc: &mut [f64],
+        scratch: &mut [f64],
+    ) {
+        // d(k_a k_b) = k_b dk_a + k_a dk_b: each factor's traces with weights w * (the
+        // other factor).
+        let n = w.len();
+        let (ka, rest) = scratch.split_at_mut(n);
+        let (kb, rest) = rest.split_at_mut(n);
+        self.a.eval_rows(xs, y, same, ka, rest);
+        self.b.eval_rows(xs, y, same, kb, rest);
+        for (v, wi) in ka.iter_mut().zip(w) {
+            *v *= wi;
+        }
+        for (v, wi) in kb.iter_mut().zip(w) {
+            *v *= wi;
+        }
+        let (l, r) = acc.split_at_mut(self.na);
+        self.a.grad_rows(xs, y, same, kb, l, rest);
+        self.b.grad_rows(xs, y, same, ka, r, rest);
     }
 }
 

@@ -31,8 +31,13 @@ use crate::linalg::{self, Scratch};
 
 const LN_2PI: f64 = 1.837_877_066_409_345_3;
 
+/// Columns handled per parallel task (a fixed split: the same result with any number of
+/// threads).
+#[cfg(feature = "parallel")]
+const TASK_COLUMNS: usize = 16;
+
 /// Writes the lower triangle of `K(X, X) + diag_add I` into `out` (`n x n`,
-/// column-major); `x` is `n x d` row-major.
+/// column-major); `x` is `n x d` row-major. `scratch` is grown as the kernel needs.
 pub(crate) fn gram_lower<K: Kernel>(
     kernel: &K,
     x: &[f64],
@@ -40,74 +45,79 @@ pub(crate) fn gram_lower<K: Kernel>(
     d: usize,
     diag_add: f64,
     out: &mut [f64],
+    scratch: &mut Vec<f64>,
 ) {
-    let fill = |j: usize, col: &mut [f64]| {
+    let cols = kernel.scratch_columns();
+    let fill = |j: usize, col: &mut [f64], scratch: &mut [f64]| {
         let xj = &x[j * d..(j + 1) * d];
-        col[j] = kernel.eval(xj, xj, true) + diag_add;
-        for (i, c) in col.iter_mut().enumerate().skip(j + 1) {
-            *c = kernel.eval(&x[i * d..(i + 1) * d], xj, false);
-        }
+        kernel.eval_rows(&x[j * d..n * d], xj, Some(0), &mut col[j..], scratch);
+        col[j] += diag_add;
     };
+    if n == 0 {
+        return;
+    }
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
+        let _ = &scratch;
         out[..n * n]
-            .par_chunks_mut(n.max(1))
+            .par_chunks_mut(n * TASK_COLUMNS)
             .enumerate()
-            .for_each(|(j, col)| fill(j, col));
+            .for_each(|(b, block)| {
+                let mut scratch = vec![0.0; cols * n];
+                for (k, col) in block.chunks_mut(n).enumerate() {
+                    fill(b * TASK_COLUMNS + k, col, &mut scratch);
+                }
+            });
     }
     #[cfg(not(feature = "parallel"))]
     {
-        for (j, col) in out[..n * n].chunks_mut(n.max(1)).enumerate() {
-            fill(j, col);
+        scratch.resize(cols * n, 0.0);
+        for (j, col) in out[..n * n].chunks_mut(n).enumerate() {
+            fill(j, col, scratch);
         }
     }
 }
 
-/// `sum_{i >= j} w_ij dk(x_i, x_j)/dlog theta` with the diagonal weighted by 1/2: the
-/// gradient `1/2 tr(W dK)` for a symmetric `W` given by its lower triangle.
+/// `1/2 tr(W dK/dlog theta)` for a symmetric `W` given by its lower triangle (which is
+/// overwritten: its diagonal is halved): `sum_{i >= j} w_ij dk(x_i, x_j)/dlog theta`
+/// with the diagonal weighted by 1/2, one column at a time.
 fn contract_gradient<K: Kernel>(
     kernel: &K,
     x: &[f64],
     n: usize,
     d: usize,
-    w: &[f64],
+    w: &mut [f64],
     grad: &mut [f64],
+    scratch: &mut Vec<f64>,
 ) {
     let p = kernel.n_params();
-    let column = |j: usize, acc: &mut [f64], g: &mut [f64]| {
+    let cols = kernel.scratch_columns();
+    let column = |j: usize, col: &mut [f64], acc: &mut [f64], scratch: &mut [f64]| {
         let xj = &x[j * d..(j + 1) * d];
-        let col = &w[j * n..(j + 1) * n];
-        kernel.eval_grad(xj, xj, true, g);
-        let wjj = 0.5 * col[j];
-        for (a, gi) in acc.iter_mut().zip(g.iter()) {
-            *a += wjj * gi;
-        }
-        for (i, &wij) in col.iter().enumerate().skip(j + 1) {
-            kernel.eval_grad(&x[i * d..(i + 1) * d], xj, false, g);
-            for (a, gi) in acc.iter_mut().zip(g.iter()) {
-                *a += wij * gi;
-            }
-        }
+        col[j] *= 0.5;
+        kernel.grad_rows(&x[j * d..n * d], xj, Some(0), &col[j..], acc, scratch);
     };
+    grad[..p].fill(0.0);
+    if n == 0 {
+        return;
+    }
     #[cfg(feature = "parallel")]
     {
         use rayon::prelude::*;
-        // A fixed split into blocks of columns and a sum of the block results in order:
-        // the same floating-point result with any number of threads.
-        const BLOCK: usize = 32;
-        let parts: Vec<Vec<f64>> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|b| {
+        let _ = &scratch;
+        let parts: Vec<Vec<f64>> = w[..n * n]
+            .par_chunks_mut(n * TASK_COLUMNS)
+            .enumerate()
+            .map(|(b, block)| {
                 let mut acc = vec![0.0; p];
-                let mut g = vec![0.0; p];
-                for j in b * BLOCK..((b + 1) * BLOCK).min(n) {
-                    column(j, &mut acc, &mut g);
+                let mut scratch = vec![0.0; cols * n];
+                for (k, col) in block.chunks_mut(n).enumerate() {
+                    column(b * TASK_COLUMNS + k, col, &mut acc, &mut scratch);
                 }
                 acc
             })
             .collect();
-        grad[..p].fill(0.0);
         for part in parts {
             for (a, v) in grad.iter_mut().zip(part) {
                 *a += v;
@@ -116,10 +126,9 @@ fn contract_gradient<K: Kernel>(
     }
     #[cfg(not(feature = "parallel"))]
     {
-        grad[..p].fill(0.0);
-        let mut g = vec![0.0; p];
-        for j in 0..n {
-            column(j, grad, &mut g);
+        scratch.resize(cols * n, 0.0);
+        for (j, col) in w[..n * n].chunks_mut(n).enumerate() {
+            column(j, col, grad, scratch);
         }
     }
 }
@@ -132,6 +141,7 @@ pub(crate) struct LmlWorkspace {
     tmp: Vec<f64>,
     alpha: Vec<f64>,
     scratch: Scratch,
+    columns: Vec<f64>,
 }
 
 impl LmlWorkspace {
@@ -176,7 +186,7 @@ pub(crate) fn evaluate<K: Kernel>(
         diag_add,
     } = *pb;
     ws.ensure(n, m, grad.is_some());
-    gram_lower(kernel, x, n, d, diag_add, &mut ws.k);
+    gram_lower(kernel, x, n, d, diag_add, &mut ws.k, &mut ws.columns);
     if !linalg::cholesky_in_place(&mut ws.k, n, &mut ws.scratch) {
         return None;
     }
@@ -199,7 +209,7 @@ pub(crate) fn evaluate<K: Kernel>(
             }
         }
         linalg::add_outer_lower(&mut ws.k, n, &ws.alpha, m, 1.0);
-        contract_gradient(kernel, x, n, d, &ws.k, grad);
+        contract_gradient(kernel, x, n, d, &mut ws.k, grad, &mut ws.columns);
         if grad.iter().any(|g| !g.is_finite()) {
             return None;
         }

@@ -16,8 +16,9 @@ use crate::normalize::Standardizer;
 
 const LN_2PI: f64 = 1.837_877_066_409_345_3;
 
-/// Test points handled per block in prediction (bounds the `n x block` cross-covariance).
-const BLOCK: usize = 512;
+/// Test points per block in prediction: the unit of parallel work, and the bound on the
+/// `n x block` cross-covariance held at once.
+const BLOCK: usize = 256;
 
 /// How a GP with several outputs shares its hyperparameters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -189,7 +190,8 @@ fn factor_with_jitter<K: Kernel>(
     scratch: &mut Scratch,
 ) -> Result<(Vec<f64>, f64)> {
     let mut chol = vec![0.0; n * n];
-    lml::gram_lower(kernel, x, n, d, fixed_noise, &mut chol);
+    let mut columns = Vec::new();
+    lml::gram_lower(kernel, x, n, d, fixed_noise, &mut chol, &mut columns);
     let mean_diag = (0..n).map(|i| chol[i + i * n]).sum::<f64>() / n as f64;
     if !mean_diag.is_finite() {
         return Err(Error::numerical(format!(
@@ -203,7 +205,15 @@ fn factor_with_jitter<K: Kernel>(
     let mut rel = 1e-12;
     while rel <= max_jitter * (1.0 + 1e-9) {
         let jitter = rel * scale;
-        lml::gram_lower(kernel, x, n, d, fixed_noise + jitter, &mut chol);
+        lml::gram_lower(
+            kernel,
+            x,
+            n,
+            d,
+            fixed_noise + jitter,
+            &mut chol,
+            &mut columns,
+        );
         if linalg::cholesky_in_place(&mut chol, n, scratch) {
             return Ok((chol, jitter));
         }
@@ -330,24 +340,47 @@ impl<K: Kernel> GaussianProcess<K> {
     /// `K(X, xs)` for a block of test points into `kt` (`n x c` column-major).
     fn cross(kernel: &K, f: &Fitted<K>, xs: &[f64], c: usize, kt: &mut [f64]) {
         let (n, d) = (f.n, f.d);
-        let fill = |t: usize, col: &mut [f64]| {
-            let xt = &xs[t * d..(t + 1) * d];
-            for (i, v) in col.iter_mut().enumerate() {
-                *v = kernel.eval(&f.x[i * d..(i + 1) * d], xt, false);
-            }
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            kt[..n * c]
-                .par_chunks_mut(n)
-                .enumerate()
-                .for_each(|(t, col)| fill(t, col));
-        }
-        #[cfg(not(feature = "parallel"))]
+        let mut scratch = vec![0.0; kernel.scratch_columns() * n];
         for (t, col) in kt[..n * c].chunks_mut(n).enumerate() {
-            fill(t, col);
+            kernel.eval_rows(&f.x, &xs[t * d..(t + 1) * d], None, col, &mut scratch);
         }
+    }
+
+    /// Mean, latent variance and noise variance (target units, `c x m` row-major) of one
+    /// block of test points.
+    fn predict_block(&self, f: &Fitted<K>, xb: &[f64], c: usize, want_var: bool) -> [Vec<f64>; 3] {
+        let (n, m) = (f.n, f.m);
+        let mut out = [vec![0.0; c * m], vec![0.0; c * m], vec![0.0; c * m]];
+        let mut kt = vec![0.0; n * c];
+        let max_k = f.heads.iter().map(|h| h.outputs.len()).max().unwrap_or(0);
+        let mut mu = vec![0.0; max_k * c];
+        let (ymean, yscale) = (f.y_norm.mean(), f.y_norm.scale());
+        for head in &f.heads {
+            let k = head.outputs.len();
+            Self::cross(&head.kernel, f, xb, c, &mut kt);
+            // Means: alpha' K(X, xs), `k x c` column-major.
+            linalg::matmul_tn(&mut mu, &head.alpha, &kt, n, k, c);
+            if want_var {
+                linalg::solve_lower(&head.chol, n, &mut kt, c);
+            }
+            for t in 0..c {
+                let (latent, noise) = if want_var {
+                    let (prior, nz) = head.kernel.diag(&xb[t * f.d..(t + 1) * f.d]);
+                    let vv =
+                        crate::gp::kernel::dot(&kt[t * n..(t + 1) * n], &kt[t * n..(t + 1) * n]);
+                    ((prior - vv).max(0.0), nz + self.config.fixed_noise)
+                } else {
+                    (0.0, 0.0)
+                };
+                for (j, &o) in head.outputs.iter().enumerate() {
+                    let s = yscale[o];
+                    out[0][t * m + o] = ymean[o] + s * mu[t * k + j];
+                    out[1][t * m + o] = latent * s * s;
+                    out[2][t * m + o] = noise * s * s;
+                }
+            }
+        }
+        out
     }
 
     fn predict_impl(&self, inputs: &[f64], mean: &mut [f64], mut var: VarOut<'_>) -> Result<()> {
@@ -364,47 +397,34 @@ impl<K: Kernel> GaussianProcess<K> {
             VarOut::Total(v) => check_dim("variance", rows * m, v.len())?,
         }
         let want_var = !matches!(var, VarOut::None);
-        let n = f.n;
-        let block = BLOCK.min(rows.max(1));
-        let mut kt = vec![0.0; n * block];
-        let max_k = f.heads.iter().map(|h| h.outputs.len()).max().unwrap_or(0);
-        let mut mu = vec![0.0; max_k * block];
-        let mut latent = vec![0.0; block];
-        let mut noise = vec![0.0; block];
-        let (ymean, yscale) = (f.y_norm.mean(), f.y_norm.scale());
-        for start in (0..rows).step_by(block) {
-            let c = block.min(rows - start);
-            let xb = &xs[start * f.d..(start + c) * f.d];
-            for head in &f.heads {
-                let k = head.outputs.len();
-                Self::cross(&head.kernel, f, xb, c, &mut kt);
-                // Means: alpha' K(X, xs), `k x c` column-major.
-                linalg::matmul_tn(&mut mu, &head.alpha, &kt, n, k, c);
-                if want_var {
-                    linalg::solve_lower(&head.chol, n, &mut kt, c);
-                    for t in 0..c {
-                        let (prior, nz) = head.kernel.diag(&xb[t * f.d..(t + 1) * f.d]);
-                        let v = &kt[t * n..(t + 1) * n];
-                        let vv: f64 = v.iter().map(|a| a * a).sum();
-                        latent[t] = (prior - vv).max(0.0);
-                        noise[t] = nz + self.config.fixed_noise;
-                    }
+        // Fixed blocks of test points, whatever the number of threads: each block is
+        // computed alike, so the results do not depend on the threads.
+        let blocks: Vec<(usize, usize)> = (0..rows)
+            .step_by(BLOCK)
+            .map(|s| (s, BLOCK.min(rows - s)))
+            .collect();
+        let run = |&(s, c): &(usize, usize)| {
+            self.predict_block(f, &xs[s * f.d..(s + c) * f.d], c, want_var)
+        };
+        #[cfg(feature = "parallel")]
+        let outs: Vec<[Vec<f64>; 3]> = {
+            use rayon::prelude::*;
+            blocks.par_iter().map(run).collect()
+        };
+        #[cfg(not(feature = "parallel"))]
+        let outs: Vec<[Vec<f64>; 3]> = blocks.iter().map(run).collect();
+        for (&(s, c), [mu, latent, noise]) in blocks.iter().zip(outs) {
+            let range = s * m..(s + c) * m;
+            mean[range.clone()].copy_from_slice(&mu);
+            match &mut var {
+                VarOut::None => {}
+                VarOut::Split(e, a) => {
+                    e[range.clone()].copy_from_slice(&latent);
+                    a[range].copy_from_slice(&noise);
                 }
-                for t in 0..c {
-                    let row = start + t;
-                    for (j, &o) in head.outputs.iter().enumerate() {
-                        let s = yscale[o];
-                        mean[row * m + o] = ymean[o] + s * mu[t * k + j];
-                        match &mut var {
-                            VarOut::None => {}
-                            VarOut::Split(e, a) => {
-                                e[row * m + o] = latent[t] * s * s;
-                                a[row * m + o] = noise[t] * s * s;
-                            }
-                            VarOut::Total(v) => {
-                                v[row * m + o] = (latent[t] + noise[t]) * s * s;
-                            }
-                        }
+                VarOut::Total(v) => {
+                    for ((v, l), z) in v[range].iter_mut().zip(&latent).zip(&noise) {
+                        *v = l + z;
                     }
                 }
             }
@@ -563,7 +583,15 @@ impl<K: Kernel> GaussianProcess<K> {
                 / k as f64;
             let s = loop {
                 let mut s = vec![0.0; k * k];
-                lml::gram_lower(kernel, &xnew, k, d, head.diag_add + extra, &mut s);
+                lml::gram_lower(
+                    kernel,
+                    &xnew,
+                    k,
+                    d,
+                    head.diag_add + extra,
+                    &mut s,
+                    &mut Vec::new(),
+                );
                 for j in 0..k {
                     for i in j..k {
                         s[i + j * k] -= btb[i + j * k];
