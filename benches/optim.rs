@@ -188,6 +188,20 @@ fn sgd_linear_model(c: &mut Criterion) {
 
 // ---- benchmarks of optim-b (annealing, GA, CMA-ES): add functions below ----
 
+/// The median of counts (the mean of the middle two for an even number).
+fn median_u64(v: &[u64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_unstable();
+    let n = v.len();
+    if n == 0 {
+        f64::NAN
+    } else if n % 2 == 1 {
+        v[n / 2] as f64
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2]) as f64
+    }
+}
+
 /// The `cmaes` crate's peer task (`peers/rust` binary `cmaes_rosenbrock`): x0 = 0,
 /// sigma0 = 0.5, default population (10), stop at f <= 1e-8; seeds 0..10.
 fn cmaes_10d(c: &mut Criterion) {
@@ -204,20 +218,27 @@ fn cmaes_10d(c: &mut Criterion) {
         x.iter().map(|v| (v - 1.0) * (v - 1.0)).sum()
     });
     let problems: [(&str, &dyn Objective); 2] = [("rosenbrock", &rosenbrock), ("sphere", &sphere)];
-    // The evaluations to the target, printed once beside the timings.
+    // The evaluations to the target and the wall time of each run, timed as the peer
+    // times its runs (one run per seed, the median over seeds), printed beside the
+    // criterion figures.
     for (name, f) in problems {
-        let mut evals: Vec<u64> = (0..10)
+        let mut runs: Vec<(u64, f64, bool)> = (0..10)
             .map(|seed| {
+                let start = std::time::Instant::now();
                 let mut es = Cmaes::new(config, vec![0.0; 10]).unwrap();
-                minimize(&mut es, &f, &stop, &mut rng_from_seed(seed))
-                    .unwrap()
-                    .evaluations
+                let r = minimize(&mut es, &f, &stop, &mut rng_from_seed(seed)).unwrap();
+                (r.evaluations, start.elapsed().as_secs_f64(), r.cost <= 1e-8)
             })
             .collect();
-        evals.sort_unstable();
+        let hits: Vec<u64> = runs.iter().filter(|r| r.2).map(|r| r.0).collect();
+        let missed: Vec<u64> = runs.iter().filter(|r| !r.2).map(|r| r.0).collect();
+        runs.sort_by(|a, b| a.1.total_cmp(&b.1));
         println!(
-            "cmaes_10d/{name}: evaluations to 1e-8 over seeds 0..10: {evals:?}, median {}",
-            (evals[4] + evals[5]) / 2
+            "cmaes_10d/{name}: {} of seeds 0..10 reach 1e-8, evaluations {hits:?} (median {}); \
+             runs that stopped elsewhere: {missed:?}; median wall time of a run {:.3} ms",
+            hits.len(),
+            median_u64(&hits),
+            0.5 * (runs[4].1 + runs[5].1) * 1e3
         );
     }
     let mut group = c.benchmark_group("cmaes_10d");
@@ -350,7 +371,20 @@ fn gsa_rastrigin_10d(c: &mut Criterion) {
         ("analytic", &run_analytic as &dyn Fn(u64) -> _),
         ("finite_difference", &run_fd),
     ] {
-        let runs: Vec<_> = (0..20).map(run).collect();
+        let mut seconds = Vec::new();
+        let runs: Vec<_> = (0..20)
+            .map(|seed| {
+                let start = std::time::Instant::now();
+                let r = run(seed);
+                seconds.push(start.elapsed().as_secs_f64());
+                r
+            })
+            .collect();
+        seconds.sort_by(f64::total_cmp);
+        println!(
+            "gsa_rastrigin_10d/{name}: median wall time of a run {:.3} ms",
+            0.5 * (seconds[9] + seconds[10]) * 1e3
+        );
         let hits = runs.iter().filter(|(c, _)| *c < 1e-8).count();
         let mut evals: Vec<u64> = runs
             .iter()
