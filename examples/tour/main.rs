@@ -16,6 +16,10 @@ mod sgd;
 mod cem;
 #[path = "../parts/mcts_tictactoe.rs"]
 mod mcts_tictactoe;
+#[path = "../parts/mpc_double_integrator.rs"]
+mod mpc_double_integrator;
+#[path = "../parts/mpc_pendulum.rs"]
+mod mpc_pendulum;
 #[path = "../parts/anneal_tsp.rs"]
 mod anneal_tsp;
 #[path = "../parts/cmaes_rosenbrock.rs"]
@@ -32,6 +36,8 @@ fn main() {
         sgd::run(&args),
         cem::run(&args),
         mcts_tictactoe::run(&args),
+        mpc_double_integrator::run(&args),
+        mpc_pendulum::run(&args),
         anneal_tsp::run(&args),
         cmaes_rosenbrock::run(&args),
         envs::run(&args),
