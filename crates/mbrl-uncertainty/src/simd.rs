@@ -2,9 +2,11 @@
 //!
 //! Building a kernel matrix evaluates `exp` once per pair of points: a million times for
 //! 1000 training and 1000 test points. The scalar `libm` call cannot be vectorised; the
-//! [`exp`] below is branch-free arithmetic that the compiler turns into SIMD code, and
-//! [`vectorized`] compiles a closure for the best instruction set the CPU has (AVX2 and
-//! FMA on x86-64, detected at run time by `pulp`), so the loops in it run 4 lanes wide.
+//! [`exp`] below is branch-free arithmetic that the compiler turns into SIMD code when the
+//! loop that calls it is compiled for a wider instruction set: the kernels run their
+//! column loops inside `pulp::Arch::dispatch` (AVX2 and FMA on x86-64, detected at run
+//! time), 4 lanes wide. Every operation is IEEE-rounded (no fused multiply-add is
+//! formed), so the values are the same on every instruction set.
 
 /// `e^x` for `x <= 709`, within 2 ulp of the exact value (about `4e-16` relative);
 /// results below `e^-708` (`~3e-308`) are flushed to 0.
@@ -42,52 +44,6 @@ pub(crate) fn exp(x: f64) -> f64 {
     if x < -708.0 { 0.0 } else { v }
 }
 
-/// `data[i] = f(data[i])`, compiled for the best SIMD instruction set of the CPU so
-/// that the loop vectorises (`f` must inline: small, `#[inline(always)]` callees).
-#[inline]
-pub(crate) fn map(data: &mut [f64], f: impl Fn(f64) -> f64) {
-    struct Op<'a, F> {
-        data: &'a mut [f64],
-        f: F,
-    }
-    impl<F: Fn(f64) -> f64> pulp::WithSimd for Op<'_, F> {
-        type Output = ();
-        #[inline(always)]
-        fn with_simd<S: pulp::Simd>(self, _: S) {
-            for v in self.data.iter_mut() {
-                *v = (self.f)(*v);
-            }
-        }
-    }
-    pulp::Arch::new().dispatch(Op { data, f });
-}
-
-/// `c[i] = w[i] g(r[i])` and `r[i] = c[i] r[i]` (the gradient factors of a stationary
-/// kernel from `r[i] = r^2`), vectorised like [`map`].
-#[inline]
-pub(crate) fn grad_factors(c: &mut [f64], r: &mut [f64], w: &[f64], g: impl Fn(f64) -> f64) {
-    struct Op<'a, F> {
-        c: &'a mut [f64],
-        r: &'a mut [f64],
-        w: &'a [f64],
-        g: F,
-    }
-    impl<F: Fn(f64) -> f64> pulp::WithSimd for Op<'_, F> {
-        type Output = ();
-        #[inline(always)]
-        fn with_simd<S: pulp::Simd>(self, _: S) {
-            let n = self.w.len();
-            let (c, r, w) = (&mut self.c[..n], &mut self.r[..n], self.w);
-            for i in 0..n {
-                let ci = w[i] * (self.g)(r[i]);
-                c[i] = ci;
-                r[i] *= ci;
-            }
-        }
-    }
-    pulp::Arch::new().dispatch(Op { c, r, w, g });
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -108,8 +64,5 @@ mod tests {
         assert_eq!(exp(f64::NEG_INFINITY), 0.0);
         assert_eq!(exp(-800.0), 0.0);
         assert!(exp(f64::NAN).is_nan());
-        let mut v: Vec<f64> = (0..1000).map(|i| -(i as f64) * 0.01).collect();
-        map(&mut v, exp);
-        assert!((v[100] - (-1.0f64).exp()).abs() < 1e-16);
     }
 }

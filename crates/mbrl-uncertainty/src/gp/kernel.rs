@@ -305,31 +305,42 @@ impl LengthScales {
     /// `out[i] = r^2(x_i, y)` for the rows of `xs`.
     #[inline(always)]
     fn r2_rows(&self, xs: &[f64], y: &[f64], out: &mut [f64]) {
-        let d = y.len();
-        if d == 1 {
-            let (y0, s) = (y[0], self.inv[0] * self.inv[0]);
-            for (o, x) in out.iter_mut().zip(xs) {
-                let t = x - y0;
-                *o = t * t * s;
+        /// The same with the input dimension known at compile time: the loop over the
+        /// rows vectorises.
+        #[inline(always)]
+        fn fixed<const D: usize>(ls: &LengthScales, xs: &[f64], y: &[f64], out: &mut [f64]) {
+            let mut inv = [ls.inv[0]; D];
+            if ls.inv.len() == D {
+                inv.copy_from_slice(&ls.inv);
             }
-        } else if self.inv.len() == 1 {
-            let s = self.inv[0] * self.inv[0];
-            for (o, x) in out.iter_mut().zip(xs.chunks_exact(d)) {
+            let mut yy = [0.0; D];
+            yy.copy_from_slice(&y[..D]);
+            for (o, x) in out.iter_mut().zip(xs.chunks_exact(D)) {
                 let mut acc = 0.0;
-                for (a, b) in x.iter().zip(y) {
-                    let t = a - b;
-                    acc += t * t;
-                }
-                *o = acc * s;
-            }
-        } else {
-            for (o, x) in out.iter_mut().zip(xs.chunks_exact(d)) {
-                let mut acc = 0.0;
-                for ((a, b), i) in x.iter().zip(y).zip(&self.inv) {
-                    let t = (a - b) * i;
+                for k in 0..D {
+                    let t = (x[k] - yy[k]) * inv[k];
                     acc += t * t;
                 }
                 *o = acc;
+            }
+        }
+        match y.len() {
+            1 => fixed::<1>(self, xs, y, out),
+            2 => fixed::<2>(self, xs, y, out),
+            3 => fixed::<3>(self, xs, y, out),
+            4 => fixed::<4>(self, xs, y, out),
+            5 => fixed::<5>(self, xs, y, out),
+            6 => fixed::<6>(self, xs, y, out),
+            d => {
+                let iso = self.inv.len() == 1;
+                for (o, x) in out.iter_mut().zip(xs.chunks_exact(d)) {
+                    let mut acc = 0.0;
+                    for (k, (a, b)) in x.iter().zip(y).enumerate() {
+                        let t = (a - b) * self.inv[if iso { 0 } else { k }];
+                        acc += t * t;
+                    }
+                    *o = acc;
+                }
             }
         }
     }
@@ -483,8 +494,23 @@ macro_rules! stationary {
                 out: &mut [f64],
                 _scratch: &mut [f64],
             ) {
-                self.ls.r2_rows(xs, y, out);
-                crate::simd::map(out, |r2| Self::profile(r2).0);
+                struct Op<'a> {
+                    ls: &'a LengthScales,
+                    xs: &'a [f64],
+                    y: &'a [f64],
+                    out: &'a mut [f64],
+                }
+                impl pulp::WithSimd for Op<'_> {
+                    type Output = ();
+                    #[inline(always)]
+                    fn with_simd<S: pulp::Simd>(self, _: S) {
+                        self.ls.r2_rows(self.xs, self.y, self.out);
+                        for o in self.out.iter_mut() {
+                            *o = $name::profile(*o).0;
+                        }
+                    }
+                }
+                pulp::Arch::new().dispatch(Op { ls: &self.ls, xs, y, out });
             }
             fn grad_rows(
                 &self,
@@ -499,9 +525,32 @@ macro_rules! stationary {
                 let (c, rest) = scratch.split_at_mut(n);
                 let (cr, rest) = rest.split_at_mut(n);
                 let tmp = &mut rest[..n];
-                self.ls.r2_rows(xs, y, cr);
-                crate::simd::grad_factors(c, cr, w, |r2| Self::profile(r2).1);
-                self.ls.grad_rows(xs, y, c, cr, tmp, acc);
+                struct Op<'a> {
+                    ls: &'a LengthScales,
+                    xs: &'a [f64],
+                    y: &'a [f64],
+                    w: &'a [f64],
+                    c: &'a mut [f64],
+                    cr: &'a mut [f64],
+                    tmp: &'a mut [f64],
+                    acc: &'a mut [f64],
+                }
+                impl pulp::WithSimd for Op<'_> {
+                    type Output = ();
+                    #[inline(always)]
+                    fn with_simd<S: pulp::Simd>(self, _: S) {
+                        let n = self.w.len();
+                        let (c, cr, w) = (&mut self.c[..n], &mut self.cr[..n], self.w);
+                        self.ls.r2_rows(self.xs, self.y, cr);
+                        for i in 0..n {
+                            let ci = w[i] * $name::profile(cr[i]).1;
+                            c[i] = ci;
+                            cr[i] *= ci;
+                        }
+                        self.ls.grad_rows(self.xs, self.y, c, cr, self.tmp, self.acc);
+                    }
+                }
+                pulp::Arch::new().dispatch(Op { ls: &self.ls, xs, y, w, c, cr, tmp, acc });
             }
         }
     };
