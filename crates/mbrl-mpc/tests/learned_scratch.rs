@@ -112,3 +112,70 @@ fn pe_small() {
     };
     report("pe 2x32 p5", make, Planning::Particles(ParticleConfig { particles: 5, ..Default::default() }), 100, 3, 25);
 }
+
+use mbrl_core::control::{Dynamics, SampledDynamics};
+use mbrl_core::replay::{DynamicsTarget, dynamics_dataset, Transition};
+use rand::RngExt;
+
+fn pend_data(n: usize) -> mbrl_core::data::Dataset {
+    let p = Pendulum::new();
+    let mut rng = rng_from_seed(1);
+    let mut ts = vec![];
+    for _ in 0..n {
+        let s = vec![rng.random_range(-3.14..3.14), rng.random_range(-8.0..8.0)];
+        let a = vec![rng.random_range(-2.0..2.0)];
+        let mut nx = vec![0.0; 2];
+        p.step(&s, &a, &mut nx);
+        ts.push(Transition { state: s, action: a, reward: 0.0, next_state: nx, terminal: false });
+    }
+    dynamics_dataset(&ts, DynamicsTarget::Delta).unwrap()
+}
+
+fn time_model<M: ProbabilisticRegressor + Clone + Sync>(name: &str, model: M) {
+    let data = pend_data(600);
+    let mut ld = LearnedDynamics::new(model, 2, 1, LearnedConfig { angles: vec![0], ..Default::default() }).unwrap();
+    let t0 = Instant::now();
+    ld.fit(&data, &mut rng_from_seed(0)).unwrap();
+    let fit = t0.elapsed().as_secs_f64();
+    let rows = 640;
+    let states: Vec<f64> = (0..rows * 2).map(|i| (i as f64 * 0.37).sin() * 2.0).collect();
+    let actions: Vec<f64> = (0..rows).map(|i| (i as f64 * 0.11).cos()).collect();
+    let mut next = vec![0.0; rows * 2];
+    let members: Vec<usize> = (0..rows).map(|i| i % ld.n_members()).collect();
+    let reps = 200;
+    let t0 = Instant::now();
+    for _ in 0..reps { ld.step_batch(&states, &actions, &mut next); }
+    let mean_ns = t0.elapsed().as_secs_f64() / (reps * rows) as f64 * 1e9;
+    let mut rng = rng_from_seed(3);
+    let t0 = Instant::now();
+    for _ in 0..reps { ld.sample_step_batch(&members, &states, &actions, &mut next, &mut rng); }
+    let samp_ns = t0.elapsed().as_secs_f64() / (reps * rows) as f64 * 1e9;
+    let rmse = ld.one_step_rmse(&pend_data(300)).unwrap();
+    println!("{name}: fit {fit:.3}s mean {mean_ns:.0} ns/row sample {samp_ns:.0} ns/row rmse {rmse:.4}");
+}
+
+#[test]
+fn model_costs() {
+    let p = Pendulum::new();
+    let rows = 640;
+    let states: Vec<f64> = (0..rows * 2).map(|i| (i as f64 * 0.37).sin() * 2.0).collect();
+    let actions: Vec<f64> = (0..rows).map(|i| (i as f64 * 0.11).cos()).collect();
+    let mut next = vec![0.0; rows * 2];
+    let t0 = Instant::now();
+    for _ in 0..2000 { p.step_batch(&states, &actions, &mut next); }
+    println!("true: {:.1} ns/row", t0.elapsed().as_secs_f64() / (2000 * rows) as f64 * 1e9);
+    time_model("rff50", BlrConfig::new(RandomFourier::new(50, 1.0)).build().unwrap());
+    time_model("rff100", BlrConfig::new(RandomFourier::new(100, 1.0)).build().unwrap());
+    let net = |w: usize| PnnConfig { max_epochs: 100, batch_size: 32, learning_rate: mbrl_core::descent::LearningRate::Constant(3e-3), ..PnnConfig::with_hidden(vec![Layer::silu(w); 2]) }.build().unwrap();
+    time_model("pnn 2x32", net(32));
+    time_model("pnn 2x64", net(64));
+    time_model("pe5 2x32", Ensemble::new(EnsembleConfig::default(), net(32)).unwrap());
+    use mbrl_uncertainty::gp::{GpConfig, Rbf, White};
+    time_model("gp", GpConfig::new(1.0 * Rbf::ard(vec![1.0; 3]) + White::new(1e-2)).build().unwrap());
+}
+
+#[test]
+fn pnn_single_mean() {
+    let make = || PnnConfig { max_epochs: 100, batch_size: 32, learning_rate: mbrl_core::descent::LearningRate::Constant(3e-3), ..PnnConfig::with_hidden(vec![Layer::silu(32); 2]) }.build().unwrap();
+    report("pnn 2x32 mean", make, Planning::Mean, 100, 3, 25);
+}
