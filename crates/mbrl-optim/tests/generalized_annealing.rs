@@ -15,6 +15,10 @@ use mbrl_optim::test_functions::Rastrigin;
 /// (its full 1000 iterations; peers/python anneal_bench.py).
 const SCIPY_EVALUATIONS: u64 = 21_277;
 
+/// scipy 1.17 `dual_annealing` stopped by its callback as soon as f < 1e-8, seeds 0..19:
+/// median 4,778 evaluations (`benches/peers/dual_annealing_to_target.py`).
+const SCIPY_TO_TARGET_MEDIAN: u64 = 4_778;
+
 /// Counts every call of `f` (cost or gradient) on the way through.
 struct Counted<O> {
     inner: O,
@@ -81,11 +85,14 @@ fn gsa_solves_10d_rastrigin_for_90_percent_of_20_seeds_with_fewer_evaluations_th
     fd_equivalent.sort_unstable();
     println!(
         "GSA, 10-D Rastrigin: {hits}/20 seeds reach 1e-8; median evaluations {} with analytic \
-         gradients, {} counting each gradient as n + 1 evaluations (scipy: {SCIPY_EVALUATIONS})",
+         gradients, {} counting each gradient as n + 1 evaluations (scipy: {SCIPY_EVALUATIONS}, \
+         {SCIPY_TO_TARGET_MEDIAN} when stopped at 1e-8)",
         analytic[analytic.len() / 2],
         fd_equivalent[fd_equivalent.len() / 2]
     );
     assert!(hits >= 18, "{hits}/20");
+    // Also fewer than scipy stopped at the same target, on scipy's footing.
+    assert!(fd_equivalent[fd_equivalent.len() / 2] <= SCIPY_TO_TARGET_MEDIAN);
 }
 
 #[test]
