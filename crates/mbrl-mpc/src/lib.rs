@@ -109,6 +109,11 @@ pub use rollout::{Evaluator, ParticleConfig, ParticleRollout, Rollout, Trajector
 pub use shooting::{RandomShooting, RandomShootingConfig, ShootingSampler};
 pub use simulate::{Trajectory, simulate, simulate_sampled};
 
+/// The example of `README.md`, run as a doctest.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
+
 #[cfg(doc)]
 use mbrl_core::{
     control::{Cost, Dynamics, SampledDynamics},

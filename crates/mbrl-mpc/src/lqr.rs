@@ -99,7 +99,7 @@ fn lq_dims(a: &[f64], b: &[f64], q: &[f64], r: &[f64]) -> Result<(usize, usize)>
             "must be a non-empty square matrix in row-major order",
         ));
     }
-    if b.is_empty() || b.len() % n != 0 {
+    if b.is_empty() || !b.len().is_multiple_of(n) {
         return Err(Error::invalid(
             "b",
             format!("a slice of length {}", b.len()),
@@ -344,7 +344,7 @@ impl LinearPolicy {
     /// A gain whose length is not a multiple of `n`, or non-finite.
     pub fn new(k: Vec<f64>, n: usize) -> Result<Self> {
         check_at_least("n", n, 1)?;
-        if k.is_empty() || k.len() % n != 0 {
+        if k.is_empty() || !k.len().is_multiple_of(n) {
             return Err(Error::invalid(
                 "k",
                 format!("a slice of length {}", k.len()),
@@ -546,7 +546,7 @@ impl LinearDynamics {
                 "must be a non-empty square matrix in row-major order",
             ));
         }
-        if b.is_empty() || b.len() % n != 0 {
+        if b.is_empty() || !b.len().is_multiple_of(n) {
             return Err(Error::invalid(
                 "b",
                 format!("a slice of length {}", b.len()),

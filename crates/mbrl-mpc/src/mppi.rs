@@ -489,7 +489,8 @@ mod tests {
         mppi.warm_start(&[1.0], None).unwrap();
         mppi.tell(&[2.0, 0.0], &[0.0, 1.0]).unwrap();
         let w0 = 1.0 / (1.0 + (-1.0f64).exp());
-        let expected = 1.0 + w0 * 1.0 + (1.0 - w0) * -1.0;
+        // eps = (+1, -1) with weights (w0, 1 - w0).
+        let expected = 1.0 + w0 - (1.0 - w0);
         assert!((mppi.mean()[0] - expected).abs() < 1e-15);
         assert_eq!(mppi.best(), Some((&[2.0][..], 0.0)));
     }

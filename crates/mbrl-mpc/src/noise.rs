@@ -202,7 +202,7 @@ pub(crate) struct Ziggurat {
 }
 
 /// `r`, the start of the tail (256 layers).
-const ZIG_R: f64 = 3.654_152_885_361_008_8;
+const ZIG_R: f64 = 3.654_152_885_361_009;
 /// `v`, the area of every layer under the unnormalised density.
 const ZIG_V: f64 = 0.004_928_673_233_99;
 

@@ -500,17 +500,20 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
             *s = rng.next_u64();
         }
         let config = &*config;
-        let run =
-            |(((pop, c), s), &seed): (((&mut [f64], &mut [f64]), &mut ParticleScratch), &u64)| {
-                let mut noise = NoiseRng::seed_from_u64(seed);
-                let block = Block {
-                    state,
-                    horizon,
-                    shift,
-                    bounds,
-                };
-                particle_block(dynamics, cost, config, &block, pop, c, s, &mut noise);
+        type Task<'t> = (
+            ((&'t mut [f64], &'t mut [f64]), &'t mut ParticleScratch),
+            &'t u64,
+        );
+        let run = |(((pop, c), s), &seed): Task<'_>| {
+            let mut noise = NoiseRng::seed_from_u64(seed);
+            let block = Block {
+                state,
+                horizon,
+                shift,
+                bounds,
             };
+            particle_block(dynamics, cost, config, &block, pop, c, s, &mut noise);
+        };
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;

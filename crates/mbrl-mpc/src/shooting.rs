@@ -105,7 +105,7 @@ impl RandomShooting {
         check_positive("initial_std", config.initial_std)?;
         let (mut lower, mut width) = (Vec::new(), Vec::new());
         if let ShootingSampler::Uniform(b) = &config.sampler {
-            if b.dim() == 0 || dim % b.dim() != 0 {
+            if b.dim() == 0 || !dim.is_multiple_of(b.dim()) {
                 return Err(Error::invalid(
                     "sampler",
                     format!("Uniform bounds of dimension {}", b.dim()),

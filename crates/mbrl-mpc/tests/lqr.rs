@@ -159,7 +159,8 @@ fn a_system_that_cannot_be_stabilised_is_an_error() {
 
 #[test]
 fn bad_matrices_are_errors_naming_them() {
-    let cases: [(&[f64], &[f64], &[f64], &[f64], &str); 6] = [
+    type Case<'a> = (&'a [f64], &'a [f64], &'a [f64], &'a [f64], &'a str);
+    let cases: [Case<'_>; 6] = [
         (&[1.0, 0.0, 0.0], &[1.0], &[1.0], &[1.0], "`a`"),
         (&EYE2, &[1.0, 0.0, 1.0], &EYE2, &[1.0], "`b`"),
         (&EYE2, &[0.0, 1.0], &[1.0], &[1.0], "`q`"),
