@@ -34,8 +34,18 @@
 //!    node receives the return `G` from its state, and an action node above an outcome
 //!    `s'` receives `r(s, a, s') + gamma G`, which becomes the `G` of its parent.
 //!
-//! `W` and `Q` are returns, on the scale of the rewards: UCT's `c = sqrt(2)` assumes
-//! returns in `[0, 1]`; scale `c` by the width of the return range otherwise.
+//! `W` and `Q` are returns, on the scale of the rewards. UCT's `c = sqrt(2)` assumes
+//! values in `[0, 1]`, so by default ([`MctsConfig::normalize_values`]) the tree policy
+//! reads every `Q` rescaled by the smallest and largest `Q` of the tree,
+//! `(Q - Q_min) / (Q_max - Q_min)`; without it, scale `c` by the width of the return
+//! range.
+//!
+//! Sources: L. Kocsis and C. Szepesvári, *Bandit based Monte-Carlo planning*, ECML 2006
+//! (UCT for MDPs, transitions sampled from a generative model); T. Keller and M.
+//! Helmert, *Trial-based heuristic tree search for finite horizon MDPs*, ICAPS 2013
+//! (decision and chance nodes, the backup of expectations); J. Schrittwieser et al.,
+//! *Mastering Atari, Go, chess and shogi by planning with a learned model*, Nature 588,
+//! 2020 (the min-max normalisation of `Q`).
 //!
 //! ```
 //! use mbrl_core::mdp::Mdp;
