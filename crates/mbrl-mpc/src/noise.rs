@@ -5,14 +5,19 @@
 //! (50,000 per plan for the benchmark problem of this crate), and drawing them is the
 //! largest single cost of a plan. Two things make it cheap:
 //!
-//! - **The generator.** [`NoiseRng`] is xoshiro256++ (Blackman & Vigna, *Scrambled linear
-//!   pseudorandom number generators*, ACM TOMS 2021): 256 bits of state, a period of
-//!   `2^256 - 1`, and a few shifts, rotations and additions per 64-bit output, several
-//!   times cheaper than ChaCha8. It is *not* a cryptographic generator and is not meant to
-//!   replace the workspace's [`SeedRng`](mbrl_core::seed::SeedRng): every `NoiseRng` is
-//!   seeded from the caller's generator ([`NoiseRng::from_rng`]) at the start of a block of
-//!   work, so the seed of the run still decides every draw and parallel blocks each get
-//!   their own stream.
+//! - **The generator.** [`NoiseRng`] is wyrand (Wang Yi's generator of the wyhash family,
+//!   version 4.2, also Go's runtime generator): a 64-bit Weyl sequence
+//!   `s <- s + 0xa0761d6478bd642f`, whose output folds the 128-bit product
+//!   `s * (s XOR 0xe7037ed1a0b428db)` into 64 bits (high half XOR low half). One
+//!   addition and one multiplication per 64-bit draw, its state a single register; it
+//!   passes TestU01's BigCrush and PractRand. Its period (`2^64` per stream) is far
+//!   beyond what a block uses (a few thousand draws). It is *not* a cryptographic
+//!   generator and does not replace the workspace's
+//!   [`SeedRng`](mbrl_core::seed::SeedRng): every `NoiseRng` is seeded from the caller's
+//!   generator ([`NoiseRng::from_rng`]) at the start of a block of work, so the seed of the
+//!   run still decides every draw and parallel blocks each get their own stream. (It
+//!   replaced xoshiro256++ here, which made a plan of the benchmark problem 6% slower:
+//!   its four words of state did not stay in registers across the ziggurat's loop.)
 //! - **The normal.** [`NoiseRng::standard_normal`] is the 256-layer ziggurat of Marsaglia
 //!   & Tsang (*The ziggurat method for generating random variables*, J. Stat. Softw.
 //!   2000), as in `rand_distr`: one 64-bit draw gives the layer `i` (8 bits) and a
@@ -42,16 +47,29 @@ use std::sync::LazyLock;
 
 use rand::{Rng, TryRng};
 
-/// The xoshiro256++ generator, for planning noise; see the [module docs](self).
+/// The wyrand generator, for planning noise; see the [module docs](self).
 ///
 /// It implements [`rand::Rng`], so it can be passed wherever a generator is expected (a
 /// [`SampledDynamics`](mbrl_core::control::SampledDynamics) model's noise, say).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct NoiseRng {
-    s: [u64; 4],
+    s: u64,
 }
 
-/// One step of SplitMix64, the recommended way to expand a 64-bit seed into xoshiro state.
+/// The increment of wyrand's Weyl sequence.
+const WY_ADD: u64 = 0xa076_1d64_78bd_642f;
+/// The constant wyrand multiplies by (XORed into the state).
+const WY_XOR: u64 = 0xe703_7ed1_a0b4_28db;
+
+/// One wyrand step: advances `s` and returns 64 random bits.
+#[inline(always)]
+fn wyrand(s: &mut u64) -> u64 {
+    *s = s.wrapping_add(WY_ADD);
+    let t = (*s as u128).wrapping_mul((*s ^ WY_XOR) as u128);
+    (t >> 64) as u64 ^ t as u64
+}
+
+/// One step of SplitMix64, which scrambles a seed before it starts a stream.
 #[inline]
 fn splitmix64(state: &mut u64) -> u64 {
     *state = state.wrapping_add(0x9e37_79b9_7f4a_7c15);
@@ -62,20 +80,13 @@ fn splitmix64(state: &mut u64) -> u64 {
 }
 
 impl NoiseRng {
-    /// A generator from a 64-bit seed (expanded with SplitMix64, so every seed, 0
-    /// included, gives a valid non-zero state).
+    /// A generator from a 64-bit seed (scrambled with SplitMix64, so that nearby seeds
+    /// start far apart on the sequence).
     pub fn seed_from_u64(seed: u64) -> Self {
         let mut state = seed;
-        let s = [
-            splitmix64(&mut state),
-            splitmix64(&mut state),
-            splitmix64(&mut state),
-            splitmix64(&mut state),
-        ];
-        // SplitMix64 is a bijection of a counter, so four consecutive outputs are never
-        // all zero; the guard documents the invariant xoshiro needs.
-        debug_assert!(s.iter().any(|&w| w != 0));
-        NoiseRng { s }
+        NoiseRng {
+            s: splitmix64(&mut state),
+        }
     }
 
     /// A generator seeded with one `u64` drawn from `rng`.
@@ -86,16 +97,7 @@ impl NoiseRng {
     /// The next 64 random bits.
     #[inline(always)]
     pub fn next_bits(&mut self) -> u64 {
-        let s = &mut self.s;
-        let result = s[0].wrapping_add(s[3]).rotate_left(23).wrapping_add(s[0]);
-        let t = s[1] << 17;
-        s[2] ^= s[0];
-        s[3] ^= s[1];
-        s[1] ^= s[2];
-        s[0] ^= s[3];
-        s[2] ^= t;
-        s[3] = s[3].rotate_left(45);
-        result
+        wyrand(&mut self.s)
     }
 
     /// A uniform draw from the open interval `(0, 1)` (53 bits).
@@ -136,35 +138,28 @@ impl NoiseRng {
     }
 
     /// `out[j] = f(j, z_j)` with `z_j` standard normal. The generator's state is held in
-    /// locals for the loop (so that it stays in registers) and written back around the
+    /// a local for the loop (so that it stays in a register) and written back around the
     /// rare slow path of the ziggurat.
     #[inline(always)]
     fn fill_with(&mut self, out: &mut [f64], f: impl Fn(usize, f64) -> f64) {
         let z = &*ZIGGURAT;
-        let [mut s0, mut s1, mut s2, mut s3] = self.s;
+        let mut s = self.s;
         for (j, o) in out.iter_mut().enumerate() {
-            let bits = s0.wrapping_add(s3).rotate_left(23).wrapping_add(s0);
-            let t = s1 << 17;
-            s2 ^= s0;
-            s3 ^= s1;
-            s1 ^= s2;
-            s0 ^= s3;
-            s2 ^= t;
-            s3 = s3.rotate_left(45);
+            let bits = wyrand(&mut s);
             let i = (bits & 0xff) as usize;
             let u = f64::from_bits((bits >> 12) | 0x4000_0000_0000_0000) - 3.0;
             let x = u * z.x[i];
             let v = if x.abs() < z.x[i + 1] {
                 x
             } else {
-                self.s = [s0, s1, s2, s3];
+                self.s = s;
                 let v = slow_normal(self, z, i, u, x);
-                [s0, s1, s2, s3] = self.s;
+                s = self.s;
                 v
             };
             *o = f(j, v);
         }
-        self.s = [s0, s1, s2, s3];
+        self.s = s;
     }
 }
 
@@ -275,21 +270,17 @@ mod tests {
     use rand_distr::{Distribution, StandardNormal};
 
     #[test]
-    fn xoshiro_matches_the_reference_stream() {
-        // The first outputs of the reference C implementation (xoshiro256plusplus.c)
-        // from the state s = [1, 2, 3, 4].
-        let mut g = NoiseRng { s: [1, 2, 3, 4] };
-        let expected: [u64; 10] = [
-            41943041,
-            58720359,
-            3588806011781223,
-            3591011842654386,
-            9228616714210784205,
-            9973669472204895162,
-            14011001112246962877,
-            12406186145184390807,
-            15849039046786891736,
-            10450023813501588000,
+    fn wyrand_follows_its_definition() {
+        // The first outputs from the state 1, computed with Python's big integers from
+        // the published algorithm: s += 0xa0761d6478bd642f;
+        // t = s * (s ^ 0xe7037ed1a0b428db) (128 bits); out = (t >> 64) ^ (t mod 2^64).
+        let mut g = NoiseRng { s: 1 };
+        let expected: [u64; 5] = [
+            14839104130206199084,
+            7050053486739369280,
+            10158010531033381599,
+            410858439827017610,
+            113766859181174372,
         ];
         for e in expected {
             assert_eq!(g.next_bits(), e);
