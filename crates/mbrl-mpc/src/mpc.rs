@@ -30,15 +30,18 @@
 //!
 //! **The spread each replan starts from.** A warm-started plan is already close to the
 //! optimum, so restarting the search as wide as the first plan wastes most of the
-//! population on sequences that are far from it. The default restarts every warm replan
-//! from 0.3 times the half-width of the action box, and the first plan (nothing to warm
-//! start from) from the whole half-width. On the double integrator of the tests
-//! (`dt = 0.1`, `Q = I`, `R = 1`, `|u| <= 1`, `H = 20`, CEM with 500 samples, 50 elites,
-//! 5 iterations, terminal cost `P`), a numpy CEM-MPC measured 1.026-1.032 times the LQR
-//! cost with the spread reset to 1 at every step and 1.005-1.007 with 0.3; this crate's
-//! test `cem_mpc_is_within_two_percent_of_lqr_with_the_terminal_cost` measures the same
-//! (see the crate's `docs/BENCHMARKS.md` section for the figures). With a spread of 1
-//! the five generations spend their samples re-finding the plan; with 0.3 they refine it.
+//! population on sequences far from it. The default restarts every warm replan from 0.3
+//! times the half-width of the action box, and the first plan (nothing to warm start
+//! from) from the whole half-width. On the double integrator of the tests (`dt = 0.1`,
+//! `Q = I`, `R = 1`, `|u| <= 1`, `H = 20`, CEM with 500 samples, 50 elites, 5 iterations,
+//! terminal cost `P`, from `(1, 0)`), the closed loop costs 1.026-1.035 times the LQR
+//! optimum with the spread reset to 1 at every step and 1.004-1.006 with 0.3 (seeds
+//! 0..10, both CEMs; a numpy CEM-MPC measured 1.026-1.032 and 1.005-1.007): from a spread
+//! of 1 the five generations spend their samples re-finding the plan, from 0.3 they refine
+//! it. Narrower still is better on this problem (0.1: about 1.002) but leaves little room
+//! to react to a disturbance or a model error; 0.3 is the compromise, and the pendulum
+//! swing-up, which needs exploration, works from the same defaults because its first plan
+//! is wide (`tests/pendulum.rs`).
 //!
 //! ```
 //! use mbrl_core::control::{Dynamics, QuadraticCost};

@@ -68,7 +68,8 @@ fn config() -> MpcConfig {
 
 #[test]
 fn cem_mpc_is_within_two_percent_of_lqr_with_the_terminal_cost() {
-    // Measured (seeds 0..3): mbrl-optim's CEM 1.0046-1.0061, ShootingCem 1.0043-1.0059.
+    // Measured over seeds 0..10: mbrl-optim's CEM 1.0045-1.0061, ShootingCem
+    // 1.0044-1.0060 (a numpy CEM-MPC with this spread: 1.005-1.007).
     for seed in 0..3 {
         for r in [
             ratio(&run(optim_cem(), true, config(), seed)),
@@ -83,7 +84,7 @@ fn cem_mpc_is_within_two_percent_of_lqr_with_the_terminal_cost() {
 #[test]
 fn cem_mpc_is_within_three_percent_of_lqr_without_terminal_cost() {
     // The exact receding-horizon controller of H = 20 without terminal cost costs
-    // 1.00972 x LQR (tests/lqr.rs); CEM measured 1.010-1.015.
+    // 1.00972 x LQR (tests/lqr.rs); CEM measured 1.011-1.016 over seeds 0..10.
     for seed in 0..3 {
         for r in [
             ratio(&run(optim_cem(), false, config(), seed)),
@@ -96,9 +97,9 @@ fn cem_mpc_is_within_three_percent_of_lqr_without_terminal_cost() {
 
 #[test]
 fn the_spread_each_replan_starts_from_matters() {
-    // With the spread reset to 1 at every step (the numpy peer: 1.026-1.032) the five
-    // generations spend their samples re-finding the plan; from 0.3 (the default) they
-    // refine it (numpy: 1.005-1.007).
+    // With the spread reset to 1 at every step (measured 1.027-1.035 over seeds 0..10;
+    // the numpy peer 1.026-1.032) the five generations spend their samples re-finding the
+    // plan; from 0.3 (the default) they refine it (1.0045-1.0061; numpy 1.005-1.007).
     let wide = MpcConfig {
         spread: Spread::Absolute(1.0),
         ..config()
@@ -114,9 +115,9 @@ fn the_spread_each_replan_starts_from_matters() {
 #[test]
 fn mppi_and_random_shooting_stabilise_it_within_twenty_percent() {
     // MPPI: lambda = 0.01, noise 0.1 (its own noise, `Spread::Optimizer`). Random
-    // shooting: Gaussian around the shifted plan with spread 0.1. Measured: MPPI
-    // 1.035-1.049 (terminal P) and 1.057-1.064 (none); random shooting 1.034-1.072 and
-    // 1.141-1.153.
+    // shooting: Gaussian around the shifted plan with spread 0.1. Measured over seeds
+    // 0..10: MPPI 1.031-1.057 (terminal P) and 1.047-1.071 (none); random shooting
+    // 1.033-1.066 and 1.051-1.176.
     let mppi = || {
         Mppi::new(
             H,
