@@ -176,7 +176,11 @@ fn pendulum(c: &mut Criterion) {
         cost
     };
     let cem = ShootingCem::new(h, ShootingCemConfig::default()).unwrap();
-    let mut mpc = Mpc::new(Pendulum::new(), Pendulum::new(), cem, config).unwrap();
+    let mut mpc = Mpc::new(Pendulum::new(), Pendulum::new(), cem, config.clone()).unwrap();
+    eprintln!(
+        "pendulum closed-loop cost over 100 steps from hanging down (numpy peer: 355.2): {:.2}",
+        run(&mut mpc)
+    );
     group.bench_function("shooting_cem", |b| b.iter(|| black_box(run(&mut mpc))));
     #[cfg(feature = "parallel")]
     for threads in [1, 2] {
@@ -188,7 +192,132 @@ fn pendulum(c: &mut Criterion) {
             pool.install(|| b.iter(|| black_box(run(&mut mpc))))
         });
     }
+    // The same planner with the batched model (the plant stays mbrl-envs' pendulum).
+    let model = BatchedPendulum { p: Pendulum::new() };
+    let cem = ShootingCem::new(h, ShootingCemConfig::default()).unwrap();
+    let mut fast = Mpc::new(model.clone(), model, cem, config).unwrap();
+    let mut run_fast = || {
+        let mut rng = rng_from_seed(0);
+        fast.reset_plan();
+        let (mut x, mut next, mut u) = (Pendulum::hanging_down(), [0.0; 2], [0.0]);
+        let mut cost = 0.0;
+        for _ in 0..STEPS {
+            fast.act_into(&x, &mut u, &mut rng).unwrap();
+            cost += p.stage_cost(&x, &u);
+            p.step(&x, &u, &mut next);
+            x = next;
+        }
+        cost
+    };
+    eprintln!(
+        "pendulum closed-loop cost, planning with the batched model: {:.2}",
+        run_fast()
+    );
+    group.bench_function("shooting_cem_batched_model", |b| {
+        b.iter(|| black_box(run_fast()))
+    });
     group.finish();
+}
+
+/// `Pendulum-v1` with a batched step and cost written for vectorisation (a polynomial
+/// sine after range reduction, the angle wrapped by rounding with the 2^52 trick),
+/// instead of the per-row `libm` sine and `fmod` of `mbrl_envs::Pendulum` that take most
+/// of a pendulum plan's time: what the planner does with a model that batches well.
+#[derive(Debug, Clone)]
+struct BatchedPendulum {
+    p: Pendulum,
+}
+
+/// Nearest integer for |x| < 2^51, without a libm call (vectorises on SSE2).
+#[inline(always)]
+fn rint(x: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0; // 1.5 * 2^52
+    (x + MAGIC) - MAGIC
+}
+
+/// `x - 2 pi round(x / 2 pi)`, in [-pi, pi].
+#[inline(always)]
+fn wrap(x: f64) -> f64 {
+    use std::f64::consts::TAU;
+    x - TAU * rint(x * (1.0 / TAU))
+}
+
+/// `(-1)^k / (2k+1)!` for k = 0..13: the Taylor coefficients of the sine to x^25.
+const SIN_C: [f64; 13] = {
+    let mut c = [0.0; 13];
+    let mut f = 1.0;
+    let mut k = 0;
+    while k < 13 {
+        if k > 0 {
+            f *= ((2 * k) * (2 * k + 1)) as f64;
+        }
+        c[k] = if k % 2 == 0 { 1.0 / f } else { -1.0 / f };
+        k += 1;
+    }
+    c
+};
+
+/// sin(x) by its Taylor series to x^25 after reduction to [-pi, pi] (truncation error
+/// below pi^27 / 27! = 2e-15).
+#[inline(always)]
+fn sin_poly(x: f64) -> f64 {
+    let x = wrap(x);
+    let x2 = x * x;
+    let mut acc = 0.0;
+    for ck in SIN_C.iter().rev() {
+        acc = acc * x2 + ck;
+    }
+    x * acc
+}
+
+impl Dynamics for BatchedPendulum {
+    fn state_dim(&self) -> usize {
+        2
+    }
+    fn action_dim(&self) -> usize {
+        1
+    }
+    fn step(&self, x: &[f64], u: &[f64], next: &mut [f64]) {
+        self.step_batch(x, u, next)
+    }
+    fn step_batch(&self, states: &[f64], actions: &[f64], next: &mut [f64]) {
+        let c = self.p.config();
+        let (gg, tg) = (
+            3.0 * c.gravity / (2.0 * c.length) * c.dt,
+            3.0 / (c.mass * c.length * c.length) * c.dt,
+        );
+        let (umax, wmax, dt) = (c.max_torque, c.max_speed, c.dt);
+        for ((x, &u), y) in states
+            .chunks_exact(2)
+            .zip(actions)
+            .zip(next.chunks_exact_mut(2))
+        {
+            let u = u.clamp(-umax, umax);
+            let w = (x[1] + gg * sin_poly(x[0]) + tg * u).clamp(-wmax, wmax);
+            y[0] = x[0] + w * dt;
+            y[1] = w;
+        }
+    }
+    fn action_bounds(&self) -> Option<&mbrl::core::control::Bounds> {
+        self.p.action_bounds()
+    }
+}
+
+impl Cost for BatchedPendulum {
+    fn stage_cost(&self, x: &[f64], u: &[f64]) -> f64 {
+        let mut c = [0.0];
+        self.stage_cost_batch(x, u, &mut c);
+        c[0]
+    }
+    fn stage_cost_batch(&self, states: &[f64], actions: &[f64], costs: &mut [f64]) {
+        let c = self.p.config();
+        for ((x, &u), out) in states.chunks_exact(2).zip(actions).zip(costs.iter_mut()) {
+            let th = wrap(x[0]);
+            let u = u.clamp(-c.max_torque, c.max_torque);
+            *out =
+                c.angle_weight * th * th + c.speed_weight * x[1] * x[1] + c.torque_weight * u * u;
+        }
+    }
 }
 
 /// Where a plan's time goes: its 50,000 normals, and its 5 x 500 rollouts of 20 steps.
