@@ -105,8 +105,10 @@ pub type ControlTransition = Transition<Vec<f64>, Vec<f64>>;
 pub enum Planning {
     /// One deterministic rollout through the model's mean ([`Dynamics::step_batch`]).
     Mean,
-    /// Particles sampled from the model ([`SampledDynamics::sample_step_batch`]): the mean
-    /// (or `mean + beta * std`) of their costs.
+    /// Particles sampled from the model ([`sample_step_batch`]): the mean (or
+    /// `mean + beta * std`) of their costs.
+    ///
+    /// [`sample_step_batch`]: mbrl_core::control::SampledDynamics::sample_step_batch
     Particles(ParticleConfig),
 }
 

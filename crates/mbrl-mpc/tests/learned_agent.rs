@@ -95,8 +95,15 @@ type PetsAgent = Agent<Ensemble<Pnn>, Pendulum, ShootingCem>;
 
 fn pets_agent(seed: u64) -> PetsAgent {
     let p = Pendulum::new();
-    Agent::for_dynamics(config(particles()), &p, ensemble(), p.clone(), planner(), &mut rng_from_seed(seed))
-        .unwrap()
+    Agent::for_dynamics(
+        config(particles()),
+        &p,
+        ensemble(),
+        p.clone(),
+        planner(),
+        &mut rng_from_seed(seed),
+    )
+    .unwrap()
 }
 
 #[test]
@@ -115,11 +122,23 @@ fn saving_and_resuming_mid_run_gives_the_same_returns_as_not_stopping() {
     let mut resumed = Agent::from_state(state, Pendulum::new(), planner()).unwrap();
     resumed.run(&task, 4, &mut NoObserver).unwrap();
 
-    let returns = |a: &PetsAgent| a.history().iter().map(|r| r.total_return).collect::<Vec<_>>();
-    println!("straight {:?}\nresumed  {:?}", returns(&straight), returns(&resumed));
+    let returns = |a: &PetsAgent| {
+        a.history()
+            .iter()
+            .map(|r| r.total_return)
+            .collect::<Vec<_>>()
+    };
+    println!(
+        "straight {:?}\nresumed  {:?}",
+        returns(&straight),
+        returns(&resumed)
+    );
     for (a, b) in straight.history().iter().zip(resumed.history()) {
         assert_eq!(a.total_return.to_bits(), b.total_return.to_bits());
-        assert_eq!(a.one_step_rmse.map(f64::to_bits), b.one_step_rmse.map(f64::to_bits));
+        assert_eq!(
+            a.one_step_rmse.map(f64::to_bits),
+            b.one_step_rmse.map(f64::to_bits)
+        );
         assert_eq!(a.data_size, b.data_size);
     }
     assert_eq!(resumed.history().len(), 4);
@@ -132,7 +151,10 @@ fn saving_and_resuming_mid_run_gives_the_same_returns_as_not_stopping() {
 
 #[test]
 fn the_observer_sees_each_episode_and_can_stop_the_run() {
-    let plant = DoubleIntegrator::new(0.1).unwrap().with_action_bounds(-1.0, 1.0).unwrap();
+    let plant = DoubleIntegrator::new(0.1)
+        .unwrap()
+        .with_action_bounds(-1.0, 1.0)
+        .unwrap();
     let cost = plant.cost().clone();
     let task = ControlTask::new(plant.clone(), cost.clone(), vec![1.0, 0.0]).unwrap();
     let mut config = config(Planning::Mean);
@@ -149,11 +171,23 @@ fn the_observer_sees_each_episode_and_can_stop_the_run() {
     .unwrap();
     let mut seen = Vec::new();
     let mut observer = |e: &Episode| {
-        seen.push((e.record.episode, e.record.random, e.transitions.len(), e.record.data_size));
-        if e.record.episode == 2 { Control::Stop } else { Control::Continue }
+        seen.push((
+            e.record.episode,
+            e.record.random,
+            e.transitions.len(),
+            e.record.data_size,
+        ));
+        if e.record.episode == 2 {
+            Control::Stop
+        } else {
+            Control::Continue
+        }
     };
     let records = agent.run(&task, 10, &mut observer).unwrap();
-    assert_eq!(seen, [(0, true, 30, 30), (1, true, 30, 60), (2, false, 30, 90)]);
+    assert_eq!(
+        seen,
+        [(0, true, 30, 30), (1, true, 30, 60), (2, false, 30, 90)]
+    );
     assert_eq!(records.len(), 3);
     assert!(records[0].one_step_rmse.is_none() && records[0].fit_seconds == 0.0);
     // A linear model of the (noise-free) double integrator is exact.
@@ -167,7 +201,10 @@ fn the_observer_sees_each_episode_and_can_stop_the_run() {
 
 #[test]
 fn the_agent_is_a_policy_random_until_fitted_then_planning() {
-    let plant = DoubleIntegrator::new(0.1).unwrap().with_action_bounds(-0.5, 0.5).unwrap();
+    let plant = DoubleIntegrator::new(0.1)
+        .unwrap()
+        .with_action_bounds(-0.5, 0.5)
+        .unwrap();
     let cost = plant.cost().clone();
     let task = ControlTask::new(plant.clone(), cost.clone(), vec![2.0, 0.0]).unwrap();
     let mut c = config(Planning::Mean);
@@ -185,7 +222,10 @@ fn the_agent_is_a_policy_random_until_fitted_then_planning() {
     assert!(agent.controller().is_none());
     let random = rollout(&task, &mut agent, 40, &mut rng).unwrap();
     assert!(random.iter().all(|t| t.action[0].abs() <= 0.5));
-    let spread = random.iter().map(|t| t.action[0]).fold(0.0f64, |a, u| a.max(u.abs()));
+    let spread = random
+        .iter()
+        .map(|t| t.action[0])
+        .fold(0.0f64, |a, u| a.max(u.abs()));
     assert!(spread > 0.3, "uniform in [-0.5, 0.5]: {spread}");
     agent.add_transitions(&random).unwrap();
     agent.fit(&mut rng).unwrap();
@@ -254,29 +294,76 @@ fn bad_input_is_an_error_that_names_it() {
     .unwrap_err();
     assert!(e.to_string().contains("`particles` = 0"), "{e}");
     // An ensemble of 0 members.
-    let e = Ensemble::new(EnsembleConfig { members: 0, ..EnsembleConfig::default() }, ensemble())
-        .unwrap_err();
+    let e = Ensemble::new(
+        EnsembleConfig {
+            members: 0,
+            ..EnsembleConfig::default()
+        },
+        ensemble(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`members` = 0"), "{e}");
-    let e = Agent::for_dynamics(config(particles()), &p, NoMembers, p.clone(), planner(), &mut rng)
-        .unwrap_err();
+    let e = Agent::for_dynamics(
+        config(particles()),
+        &p,
+        NoMembers,
+        p.clone(),
+        planner(),
+        &mut rng,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`n_members` = 0"), "{e}");
     // Other configuration errors.
-    let e = make(AgentConfig { episode_steps: 0, ..config(particles()) }, &mut rng).unwrap_err();
+    let e = make(
+        AgentConfig {
+            episode_steps: 0,
+            ..config(particles())
+        },
+        &mut rng,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`episode_steps` = 0"), "{e}");
     let mut c = config(particles());
     c.learned.angles = vec![5];
-    assert!(make(c, &mut rng).unwrap_err().to_string().contains("`angles` = 5"));
+    assert!(
+        make(c, &mut rng)
+            .unwrap_err()
+            .to_string()
+            .contains("`angles` = 5")
+    );
     let wrong_planner = ShootingCem::new(H + 1, ShootingCemConfig::default()).unwrap();
-    let e = Agent::for_dynamics(config(particles()), &p, ensemble(), p.clone(), wrong_planner, &mut rng)
-        .unwrap_err();
+    let e = Agent::for_dynamics(
+        config(particles()),
+        &p,
+        ensemble(),
+        p.clone(),
+        wrong_planner,
+        &mut rng,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("optimizer dimension"), "{e}");
     let unbounded = Bounds::uniform(1, f64::NEG_INFINITY, f64::INFINITY).unwrap();
-    let e = Agent::new(config(particles()), 2, unbounded, ensemble(), p.clone(), planner(), &mut rng)
-        .unwrap_err();
+    let e = Agent::new(
+        config(particles()),
+        2,
+        unbounded,
+        ensemble(),
+        p.clone(),
+        planner(),
+        &mut rng,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`bounds`"), "{e}");
     let free = DoubleIntegrator::new(0.1).unwrap();
-    let e = Agent::for_dynamics(config(particles()), &free, ensemble(), p.clone(), planner(), &mut rng)
-        .unwrap_err();
+    let e = Agent::for_dynamics(
+        config(particles()),
+        &free,
+        ensemble(),
+        p.clone(),
+        planner(),
+        &mut rng,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`bounds`"), "{e}");
 
     let mut agent = make(config(particles()), &mut rng).unwrap();
@@ -290,25 +377,49 @@ fn bad_input_is_an_error_that_names_it() {
     assert!(e.to_string().contains("expected 2, got 3"), "{e}");
     // NaN in the data.
     let mut ts = vec![
-        Transition { state: vec![0.0, 0.0], action: vec![0.5], reward: 0.0, next_state: vec![0.0, 0.1], terminal: false };
+        Transition {
+            state: vec![0.0, 0.0],
+            action: vec![0.5],
+            reward: 0.0,
+            next_state: vec![0.0, 0.1],
+            terminal: false
+        };
         3
     ];
     ts[2].next_state[1] = f64::NAN;
     let e = agent.add_transitions(&ts).unwrap_err();
-    assert!(e.to_string().contains("non-finite value in `transition next_state` at index 1"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("non-finite value in `transition next_state` at index 1"),
+        "{e}"
+    );
     ts[2].next_state = vec![0.0];
     let e = agent.add_transitions(&ts).unwrap_err();
-    assert!(e.to_string().contains("transition next_state dimension"), "{e}");
+    assert!(
+        e.to_string().contains("transition next_state dimension"),
+        "{e}"
+    );
     assert!(agent.data().is_empty(), "nothing is appended on an error");
     // An environment of another dimension.
     let di = DoubleIntegrator::new(0.1).unwrap();
     let other = ControlTask::new(di.clone(), di.cost().clone(), vec![0.0, 0.0]).unwrap();
-    assert!(agent.run_episode(&other).is_ok(), "2 states and 1 action: fits");
+    assert!(
+        agent.run_episode(&other).is_ok(),
+        "2 states and 1 action: fits"
+    );
     let cost3 = mbrl_core::control::QuadraticCost::diagonal(&[1.0; 3], &[1.0]).unwrap();
     let three_d = ControlTask::new(Three, cost3, vec![0.0; 3]).unwrap();
     let e = agent.run_episode(&three_d).unwrap_err();
-    assert!(e.to_string().contains("dimension mismatch in `state`: expected 2, got 3"), "{e}");
-    assert_eq!(agent.history().len(), 1, "the failed episode is not recorded");
+    assert!(
+        e.to_string()
+            .contains("dimension mismatch in `state`: expected 2, got 3"),
+        "{e}"
+    );
+    assert_eq!(
+        agent.history().len(),
+        1,
+        "the failed episode is not recorded"
+    );
 }
 
 /// A 3-dimensional system, for the dimension checks.

@@ -128,7 +128,13 @@ fn check() {
             single.step(&states[..2], &actions[..1], &mut next[..2]);
             ensemble.sample_step_batch(&members, &states, &actions, &mut next, &mut rng);
             // Smaller batches reuse the same buffers.
-            ensemble.sample_step_batch(&members[..7], &states[..14], &actions[..7], &mut next[..14], &mut rng);
+            ensemble.sample_step_batch(
+                &members[..7],
+                &states[..14],
+                &actions[..7],
+                &mut next[..14],
+                &mut rng,
+            );
         }
     });
     assert!(next.iter().all(|v| v.is_finite()));
@@ -174,7 +180,10 @@ fn check() {
     assert_eq!(mpc.last_stats().non_finite, 0);
     println!("{n} allocations in {plans} warm plans");
     #[cfg(not(feature = "parallel"))]
-    assert_eq!(n, 0, "allocations in {plans} warm plans through the learned ensemble");
+    assert_eq!(
+        n, 0,
+        "allocations in {plans} warm plans through the learned ensemble"
+    );
     // With `parallel` the blocks of a population run on two threads, and the model's
     // buffer pools (the adapter's and each network's) hold one set of buffers per
     // thread predicting at the same time: the first time both threads predict at once,

@@ -42,7 +42,10 @@ fn mpc_through_a_linear_model_learned_from_one_random_episode_is_within_five_per
         horizon: H,
         ..MpcConfig::default()
     };
-    for (noise, seed) in [0.0, 1e-3].into_iter().flat_map(|n| (0..3).map(move |s| (n, s))) {
+    for (noise, seed) in [0.0, 1e-3]
+        .into_iter()
+        .flat_map(|n| (0..3).map(move |s| (n, s)))
+    {
         let task = ControlTask::new(plant.clone(), cost.clone(), x0.to_vec())
             .unwrap()
             .with_noise(noise)
@@ -79,7 +82,8 @@ fn mpc_through_a_linear_model_learned_from_one_random_episode_is_within_five_per
 
         let mut learned_rng = rng_from_seed(100 + seed);
         let learned = simulate(&plant, &cost, &mut agent, &x0, 200, &mut learned_rng).unwrap();
-        let mut true_mpc = Mpc::new(plant.clone(), cost.clone(), cem(), mpc_config.clone()).unwrap();
+        let mut true_mpc =
+            Mpc::new(plant.clone(), cost.clone(), cem(), mpc_config.clone()).unwrap();
         let mut true_rng = rng_from_seed(100 + seed);
         let truth = simulate(&plant, &cost, &mut true_mpc, &x0, 200, &mut true_rng).unwrap();
         let ratio = learned.cost() / truth.cost();

@@ -50,7 +50,10 @@ fn blr() -> BayesianLinearRegression<IdentityBias> {
     BlrConfig::new(IdentityBias::new()).build().unwrap()
 }
 
-fn fitted_linear(config: LearnedConfig, noise: f64) -> LearnedDynamics<BayesianLinearRegression<IdentityBias>> {
+fn fitted_linear(
+    config: LearnedConfig,
+    noise: f64,
+) -> LearnedDynamics<BayesianLinearRegression<IdentityBias>> {
     let data = dynamics_dataset(&linear_transitions(200, noise, 1), DynamicsTarget::Delta).unwrap();
     let mut model = LearnedDynamics::new(blr(), 2, 1, config).unwrap();
     model.fit(&data, &mut rng_from_seed(2)).unwrap();
@@ -95,7 +98,10 @@ fn a_linear_model_of_linear_data_is_exact_whatever_the_normalisation_and_target(
             for k in 0..2 {
                 // One row or the whole batch: the same prediction.
                 assert_eq!(one[k].to_bits(), batch[2 * i + k].to_bits(), "{config:?}");
-                assert!((one[k] - truth[k]).abs() < 1e-9, "{config:?}: {one:?} vs {truth:?}");
+                assert!(
+                    (one[k] - truth[k]).abs() < 1e-9,
+                    "{config:?}: {one:?} vs {truth:?}"
+                );
             }
         }
     }
@@ -108,8 +114,8 @@ fn sampled_steps_follow_the_predictive_distribution_of_a_single_model() {
     let (s, a) = ([0.5, -1.0], [0.25]);
     let p = model.predict(&s, &a).unwrap();
     let truth = linear(&s, &a);
-    for k in 0..2 {
-        assert!((p.mean[k] - truth[k]).abs() < 0.05);
+    for (k, t) in truth.iter().enumerate() {
+        assert!((p.mean[k] - t).abs() < 0.05);
         assert!((p.std(k) - 0.1).abs() < 0.02, "{}", p.std(k));
         assert!(p.epistemic[k] < 0.1 * p.aleatoric[k]);
     }
@@ -118,7 +124,13 @@ fn sampled_steps_follow_the_predictive_distribution_of_a_single_model() {
     let states: Vec<f64> = s.repeat(rows);
     let actions: Vec<f64> = a.repeat(rows);
     let mut next = vec![0.0; 2 * rows];
-    model.sample_step_batch(&vec![0; rows], &states, &actions, &mut next, &mut rng_from_seed(4));
+    model.sample_step_batch(
+        &vec![0; rows],
+        &states,
+        &actions,
+        &mut next,
+        &mut rng_from_seed(4),
+    );
     for k in 0..2 {
         let xs: Vec<f64> = next.iter().skip(k).step_by(2).copied().collect();
         let mean = xs.iter().sum::<f64>() / rows as f64;
@@ -168,15 +180,33 @@ fn each_row_of_a_batch_is_predicted_by_its_own_member() {
         let (states, actions) = queries(rows);
         let members: Vec<usize> = (0..rows).map(|i| (i * 7 + i / 3) % 5).collect();
         let mut batch = vec![0.0; 2 * rows];
-        model.sample_step_batch(&members, &states, &actions, &mut batch, &mut rng_from_seed(8));
+        model.sample_step_batch(
+            &members,
+            &states,
+            &actions,
+            &mut batch,
+            &mut rng_from_seed(8),
+        );
         // Row by row with the same generator: the same numbers (the batch draws its noise
         // row by row, in order).
         let mut rng = rng_from_seed(8);
         for i in 0..rows {
             let mut one = [0.0; 2];
-            model.sample_step(members[i], &states[2 * i..2 * i + 2], &actions[i..i + 1], &mut one, &mut rng);
-            assert!((one[0] - batch[2 * i]).abs() < 1e-12, "{sampling:?} row {i}");
-            assert!((one[1] - batch[2 * i + 1]).abs() < 1e-12, "{sampling:?} row {i}");
+            model.sample_step(
+                members[i],
+                &states[2 * i..2 * i + 2],
+                &actions[i..i + 1],
+                &mut one,
+                &mut rng,
+            );
+            assert!(
+                (one[0] - batch[2 * i]).abs() < 1e-12,
+                "{sampling:?} row {i}"
+            );
+            assert!(
+                (one[1] - batch[2 * i + 1]).abs() < 1e-12,
+                "{sampling:?} row {i}"
+            );
         }
         // The members do disagree, so a row sent to the wrong member would show.
         let s = &states[..2];
@@ -239,8 +269,16 @@ fn angles_are_wrapped_in_the_model_input() {
         assert!((turned[0] - theta - (base[0] - 0.7)).abs() < 1e-9);
         assert!((turned[1] - base[1]).abs() < 1e-9);
     }
-    let e = LearnedDynamics::new(blr(), 2, 1, LearnedConfig { angles: vec![2], ..LearnedConfig::default() })
-        .unwrap_err();
+    let e = LearnedDynamics::new(
+        blr(),
+        2,
+        1,
+        LearnedConfig {
+            angles: vec![2],
+            ..LearnedConfig::default()
+        },
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`angles` = 2"), "{e}");
 }
 
@@ -254,14 +292,23 @@ fn rows_that_are_not_finite_get_nan_without_spoiling_the_batch() {
     assert!((next[0] - linear(&[0.5, 0.5], &[0.1])[0]).abs() < 1e-9);
     assert!(next[2].is_nan() && next[3].is_nan());
     assert!(next[4].is_nan() && next[5].is_nan());
-    model.sample_step_batch(&[0, 0, 0], &states, &actions, &mut next, &mut rng_from_seed(0));
+    model.sample_step_batch(
+        &[0, 0, 0],
+        &states,
+        &actions,
+        &mut next,
+        &mut rng_from_seed(0),
+    );
     assert!(next[0].is_finite() && next[2].is_nan() && next[5].is_nan());
     // An unfitted model predicts NaN (the planner ranks such candidates last).
     let unfitted = LearnedDynamics::new(blr(), 2, 1, LearnedConfig::default()).unwrap();
     assert!(!unfitted.is_fitted());
     unfitted.step(&[0.0, 0.0], &[0.0], &mut next[..2]);
     assert!(next[..2].iter().all(|v| v.is_nan()));
-    assert!(matches!(unfitted.predict(&[0.0, 0.0], &[0.0]), Err(Error::NotFitted)));
+    assert!(matches!(
+        unfitted.predict(&[0.0, 0.0], &[0.0]),
+        Err(Error::NotFitted)
+    ));
 }
 
 #[test]
@@ -269,7 +316,8 @@ fn the_one_step_error_is_the_rms_error_of_the_mean_next_state() {
     // Test data with noise 0.05 on the next state: a model that knows the exact map has
     // an RMSE of 0.05.
     let model = fitted_linear(LearnedConfig::default(), 0.0);
-    let test = dynamics_dataset(&linear_transitions(4000, 0.05, 21), DynamicsTarget::Delta).unwrap();
+    let test =
+        dynamics_dataset(&linear_transitions(4000, 0.05, 21), DynamicsTarget::Delta).unwrap();
     let rmse = model.one_step_rmse(&test).unwrap();
     assert!((rmse - 0.05).abs() < 0.002, "{rmse}");
     let clean = dynamics_dataset(&linear_transitions(100, 0.0, 22), DynamicsTarget::Delta).unwrap();
@@ -327,19 +375,30 @@ fn bad_input_is_an_error_that_names_it() {
     let wrong = Dataset::new(vec![0.0; 8], vec![0.0; 4], 4, 2).unwrap();
     let e = model.fit(&wrong, &mut rng).unwrap_err();
     assert!(e.to_string().contains("dataset input dimension"), "{e}");
-    let e = model.fit(&Dataset::with_dims(3, 2).unwrap(), &mut rng).unwrap_err();
+    let e = model
+        .fit(&Dataset::with_dims(3, 2).unwrap(), &mut rng)
+        .unwrap_err();
     assert!(e.to_string().contains("`dataset` is empty"), "{e}");
     assert!(!model.is_fitted());
     // NaN never reaches a dataset: the transitions are refused.
     let mut t = linear_transitions(3, 0.0, 0);
     t[1].next_state[0] = f64::NAN;
     let e = dynamics_dataset(&t, DynamicsTarget::Delta).unwrap_err();
-    assert!(e.to_string().contains("non-finite value in `targets`"), "{e}");
+    assert!(
+        e.to_string().contains("non-finite value in `targets`"),
+        "{e}"
+    );
     // Ensembles of no members.
     let e = LearnedDynamics::new(Empty, 2, 1, LearnedConfig::default()).unwrap_err();
     assert!(e.to_string().contains("`n_members` = 0"), "{e}");
-    let e = Ensemble::new(EnsembleConfig { members: 0, ..EnsembleConfig::default() }, blr())
-        .unwrap_err();
+    let e = Ensemble::new(
+        EnsembleConfig {
+            members: 0,
+            ..EnsembleConfig::default()
+        },
+        blr(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("`members` = 0"), "{e}");
     // Dimensions of 0, bounds of the wrong dimension, bad queries.
     assert!(LearnedDynamics::new(blr(), 0, 1, LearnedConfig::default()).is_err());

@@ -24,8 +24,8 @@ use mbrl_core::seed::rng_from_seed;
 use mbrl_envs::Pendulum;
 use mbrl_envs::pendulum::wrap_angle;
 use mbrl_mpc::{
-    Agent, AgentConfig, ControlTask, Episode, LearnedConfig, Mpc, MpcConfig, Planning,
-    ShootingCem, ShootingCemConfig, simulate,
+    Agent, AgentConfig, ControlTask, Episode, LearnedConfig, Mpc, MpcConfig, Planning, ShootingCem,
+    ShootingCemConfig, simulate,
 };
 use mbrl_uncertainty::nn::{Layer, Pnn, PnnConfig};
 
@@ -72,15 +72,19 @@ fn upright_at_the_end<'a>(states: impl Iterator<Item = &'a [f64]>) -> bool {
 #[test]
 fn the_loop_swings_the_pendulum_up_within_ten_episodes_for_four_of_five_seeds() {
     let pendulum = Pendulum::new();
-    let task =
-        ControlTask::new(pendulum.clone(), pendulum.clone(), Pendulum::hanging_down().to_vec())
-            .unwrap();
+    let task = ControlTask::new(
+        pendulum.clone(),
+        pendulum.clone(),
+        Pendulum::hanging_down().to_vec(),
+    )
+    .unwrap();
     let mut successes = 0;
     let mut true_returns = Vec::new();
     let mut success_returns = Vec::new();
     for seed in 0..5u64 {
         // The upper bound: the same planner through the true model.
-        let mut mpc = Mpc::new(pendulum.clone(), pendulum.clone(), planner(), mpc_config()).unwrap();
+        let mut mpc =
+            Mpc::new(pendulum.clone(), pendulum.clone(), planner(), mpc_config()).unwrap();
         let run = simulate(
             &pendulum,
             &pendulum,
@@ -107,9 +111,15 @@ fn the_loop_swings_the_pendulum_up_within_ten_episodes_for_four_of_five_seeds() 
             },
         };
         let mut rng = rng_from_seed(seed);
-        let mut agent =
-            Agent::for_dynamics(config, &pendulum, network(), pendulum.clone(), planner(), &mut rng)
-                .unwrap();
+        let mut agent = Agent::for_dynamics(
+            config,
+            &pendulum,
+            network(),
+            pendulum.clone(),
+            planner(),
+            &mut rng,
+        )
+        .unwrap();
         let mut success = None;
         let mut stop_when_upright = |e: &Episode| {
             if upright_at_the_end(e.next_states()) {
@@ -139,7 +149,9 @@ fn the_loop_swings_the_pendulum_up_within_ten_episodes_for_four_of_five_seeds() 
                     true_returns[seed as usize]
                 );
             }
-            None => println!("seed {seed}: not upright within {EPISODES} episodes; returns {returns:?}"),
+            None => {
+                println!("seed {seed}: not upright within {EPISODES} episodes; returns {returns:?}")
+            }
         }
         // The data grows by one episode at a time, and the model's one-step error once
         // it has seen the swing is far below the first fit's.
@@ -155,6 +167,9 @@ fn the_loop_swings_the_pendulum_up_within_ten_episodes_for_four_of_five_seeds() 
     // a random episode costs over 1600.
     let mean_true = true_returns.iter().sum::<f64>() / 5.0;
     for r in &success_returns {
-        assert!(*r > 1.25 * mean_true, "return {r} vs true-model mean {mean_true}");
+        assert!(
+            *r > 1.25 * mean_true,
+            "return {r} vs true-model mean {mean_true}"
+        );
     }
 }
