@@ -106,13 +106,16 @@ fn planning_allocates_nothing_after_warm_up() {
     // With `parallel`, plan from inside a rayon pool: a parallel call made from outside
     // one goes through rayon's global job injector, which allocates a block of slots
     // every 63 calls (crossbeam's `Injector`); inside the pool the jobs go to the
-    // workers' own deques, which do not allocate once grown.
+    // workers' own deques, which do not allocate once grown. A worker allocates its deque
+    // and its epoch handle when its thread starts: the broadcast waits until every
+    // worker has started (under load a thread can start late, during the count).
     #[cfg(feature = "parallel")]
     {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
             .build()
             .unwrap();
+        pool.broadcast(|_| ());
         pool.install(check_every_planner);
     }
     #[cfg(not(feature = "parallel"))]
