@@ -26,6 +26,8 @@ mod anneal_tsp;
 mod cmaes_rosenbrock;
 #[path = "../parts/gp.rs"]
 mod gp;
+#[path = "../parts/pets_pendulum.rs"]
+mod pets_pendulum;
 #[path = "../parts/dyna.rs"]
 mod dyna;
 
@@ -42,6 +44,7 @@ fn main() {
         cmaes_rosenbrock::run(&args),
         envs::run(&args),
         gp::run(&args),
+        pets_pendulum::run_small(&args),
         dyna::run(&args),
     ];
     common::emit(&args, &sections);
