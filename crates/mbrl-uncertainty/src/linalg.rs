@@ -7,14 +7,25 @@ use faer::linalg::cholesky::llt;
 use faer::linalg::matmul::triangular::BlockStructure;
 use faer::{Accum, MatMut, MatRef, Par};
 
-/// The parallelism of faer's kernels: always sequential. faer's parallel kernels split
-/// their work by the number of threads, which changes the rounding; the crate
-/// parallelises over fixed blocks of its own instead (test points, kernel-matrix
-/// columns, ensemble members), so that results do not depend on the number of threads.
+/// The parallelism of faer's dense kernels. Under the `parallel` feature: rayon with a
+/// *fixed* split into [`PAR_DEGREE`] parts (faer splits its blocked algorithms by the
+/// requested degree, not by the threads that happen to run them, so the rounding, and
+/// the result, is the same on any number of threads); sequential otherwise.
 #[inline]
 pub(crate) fn par() -> Par {
-    Par::Seq
+    #[cfg(feature = "parallel")]
+    {
+        Par::rayon(PAR_DEGREE)
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        Par::Seq
+    }
 }
+
+/// The fixed parallel degree of faer's kernels under the `parallel` feature.
+#[cfg(feature = "parallel")]
+pub(crate) const PAR_DEGREE: usize = 4;
 
 /// A column-major view of `a` (`rows x cols`).
 #[inline]

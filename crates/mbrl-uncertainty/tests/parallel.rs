@@ -50,8 +50,8 @@ fn gp_fit_and_prediction_are_the_same_with_one_or_two_threads() {
         )
     };
     let one = in_pool(1, run);
-    let two = in_pool(2, run);
-    assert_eq!(one, two);
+    assert_eq!(one, in_pool(2, run));
+    assert_eq!(one, in_pool(3, run));
 }
 
 #[test]
