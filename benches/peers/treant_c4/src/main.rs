@@ -18,7 +18,9 @@ pub struct SplitMix64 {
 
 impl SplitMix64 {
     pub fn new(seed: u64) -> Self {
-        Self { state: seed ^ 0x5851_F42D_4C95_7F2D }
+        Self {
+            state: seed ^ 0x5851_F42D_4C95_7F2D,
+        }
     }
     #[inline]
     pub fn next_u64(&mut self) -> u64 {
@@ -61,7 +63,11 @@ fn has_four(b: u64) -> bool {
 
 impl Board {
     fn to_move(&self) -> Player {
-        if self.n % 2 == 0 { Player::X } else { Player::O }
+        if self.n % 2 == 0 {
+            Player::X
+        } else {
+            Player::O
+        }
     }
     fn playable(&self) -> u8 {
         let mut m = 0;
@@ -127,7 +133,9 @@ pub struct RolloutRng(SplitMix64);
 
 impl Default for RolloutRng {
     fn default() -> Self {
-        RolloutRng(SplitMix64::new(NEXT_THREAD_SEED.fetch_add(1, Ordering::Relaxed)))
+        RolloutRng(SplitMix64::new(
+            NEXT_THREAD_SEED.fetch_add(1, Ordering::Relaxed),
+        ))
     }
 }
 
@@ -174,7 +182,9 @@ impl treant::Evaluator<Spec> for RolloutEval {
         if state.0.result().is_some() {
             *existing
         } else {
-            state.0.random_rollout(&mut handle.thread_data().extra_data.0)
+            state
+                .0
+                .random_rollout(&mut handle.thread_data().extra_data.0)
         }
     }
     fn interpret_evaluation_for_player(&self, e: &Option<Player>, p: &Player) -> i64 {
