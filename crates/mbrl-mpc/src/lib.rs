@@ -14,6 +14,12 @@
 //!   finite-horizon LQR, linear dynamics and linear feedback: the exact references MPC is
 //!   tested against.
 //! - [`simulate::simulate`]: closed-loop runs of any policy on any model.
+//! - [`learned::LearnedDynamics`]: any core
+//!   [`ProbabilisticRegressor`](mbrl_core::model::ProbabilisticRegressor) (a GP, Bayesian
+//!   linear regression, an ensemble of networks) as dynamics to plan through: it learns
+//!   `s' - s`, normalises, and samples particles per ensemble member.
+//! - [`agent::Agent`], the model-based loop (PETS): random episodes, then fit the model on
+//!   all data, plan an episode through it, add the data, again; it saves and resumes.
 //!
 //! ## The method
 //!
