@@ -122,8 +122,13 @@ fn walk_simulation(
             if detail {
                 let untried =
                     tree.tree().node(parent).n_legal() - tree.tree().node(parent).n_children();
+                let at = if path.is_empty() {
+                    "stops at the root".to_string()
+                } else {
+                    format!("follows {path:?} (the largest UCT; ties go to the child created last)")
+                };
                 s.line(format!(
-                    "  selection: path {path:?}; the node reached has {untried} untried moves (an untried move scores +infinity)"
+                    "  selection: {at}, which has {untried} untried moves (an untried move scores +infinity)"
                 ));
             }
             let id = tree.expand(parent, &mut state);
