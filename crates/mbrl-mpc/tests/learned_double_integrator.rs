@@ -18,8 +18,8 @@ use mbrl_core::control::Dynamics;
 use mbrl_core::seed::rng_from_seed;
 use mbrl_envs::DoubleIntegrator;
 use mbrl_mpc::{
-    Agent, AgentConfig, ControlTask, Mpc, MpcConfig, Planning, ShootingCem, ShootingCemConfig,
-    simulate,
+    Agent, AgentConfig, ControlTask, Mpc, MpcConfig, Mppi, MppiConfig, Planning, ShootingCem,
+    ShootingCemConfig, Spread, simulate,
 };
 use mbrl_uncertainty::blr::BlrConfig;
 use mbrl_uncertainty::features::IdentityBias;
@@ -105,4 +105,69 @@ fn mpc_through_a_linear_model_learned_from_one_random_episode_is_within_five_per
             truth.cost()
         );
     }
+}
+
+#[test]
+fn mppi_through_the_learned_model_plans_as_through_the_true_one() {
+    // MPPI (population 500, lambda 1, noise std 0.3, its own covariance as the spread)
+    // through the linear model learned from one noise-free random episode: the model is
+    // the true one to rounding, so the closed loop is too. (With lambda = 0.1 the weights
+    // exp(-(S - min S) / lambda) magnify the rounding differences about tenfold per step,
+    // measured, and the two runs part after some 10 steps, at costs 0.4% apart.)
+    let plant = DoubleIntegrator::new(0.1)
+        .unwrap()
+        .with_action_bounds(-1.0, 1.0)
+        .unwrap();
+    let cost = plant.cost().clone();
+    let x0 = [1.0, 0.0];
+    let mpc_config = MpcConfig {
+        horizon: H,
+        spread: Spread::Optimizer,
+        initial_spread: Spread::Optimizer,
+        ..MpcConfig::default()
+    };
+    let mppi = || {
+        Mppi::new(
+            H,
+            1,
+            MppiConfig {
+                lambda: 1.0,
+                noise_std: 0.3,
+                ..MppiConfig::default()
+            },
+        )
+        .unwrap()
+    };
+    let config = AgentConfig {
+        episode_steps: 50,
+        mpc: mpc_config.clone(),
+        planning: Planning::Mean,
+        ..AgentConfig::default()
+    };
+    let blr = BlrConfig::new(IdentityBias::new()).build().unwrap();
+    let mut rng = rng_from_seed(7);
+    let mut agent =
+        Agent::for_dynamics(config, &plant, blr, cost.clone(), mppi(), &mut rng).unwrap();
+    let task = ControlTask::new(plant.clone(), cost.clone(), x0.to_vec()).unwrap();
+    agent.run_episode(&task).unwrap();
+    agent.fit(&mut rng).unwrap();
+    let learned = simulate(&plant, &cost, &mut agent, &x0, 200, &mut rng_from_seed(8)).unwrap();
+    let mut true_mpc = Mpc::new(plant.clone(), cost.clone(), mppi(), mpc_config).unwrap();
+    let truth = simulate(
+        &plant,
+        &cost,
+        &mut true_mpc,
+        &x0,
+        200,
+        &mut rng_from_seed(8),
+    )
+    .unwrap();
+    println!(
+        "MPPI: learned {:.6}, true {:.6}",
+        learned.cost(),
+        truth.cost()
+    );
+    assert!((learned.cost() / truth.cost() - 1.0).abs() < 1e-6);
+    let end = learned.final_state();
+    assert!(end[0].abs() < 0.05 && end[1].abs() < 0.05, "{end:?}");
 }
