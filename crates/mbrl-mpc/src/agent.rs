@@ -361,6 +361,7 @@ pub struct EpisodeRecord {
 
 /// An episode: its record and its transitions.
 #[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Episode {
     /// What the episode did.
     pub record: EpisodeRecord,

@@ -11,12 +11,14 @@
 //! has to find `sin theta`, the torque gain and the speed clip itself). Planning: CEM
 //! (population 100, 10 elites, 3 iterations per step), horizon 25, deterministic
 //! rollouts of the network's mean. This is the cheapest setting that met the target
-//! reliably within the test's budget: PETS's probabilistic ensemble (5 such networks,
-//! TS-infinity with 5 particles) also succeeds for 5 of 5 seeds (episodes 4-6, measured)
-//! but costs 5 to 10 times more per episode; the example `pets_pendulum` runs it.
+//! reliably within the test's budget: PETS's probabilistic ensemble (5 such networks on
+//! bootstraps, TS-infinity with 5 particles) also succeeds for 5 of 5 seeds (at
+//! episodes 3 to 6, measured) but costs about 6 times more per episode (90 s for the five
+//! seeds under load); the example `pets_pendulum` runs it.
 //!
-//! Measured (release, 2 shared cores): every seed succeeds, at episodes 3 to 5 (the
-//! printout), in about 20 s for the whole test on a loaded machine.
+//! Measured (release, 2 shared cores under a load of 4 to 5): every seed succeeds, at
+//! episodes 3 to 5 over the runs made while writing it (the printout), in 11 to 13 s for
+//! the whole test.
 
 use mbrl_core::descent::LearningRate;
 use mbrl_core::optim::Control;
