@@ -90,6 +90,20 @@ fn closed_loop<O: AskTell>(
     cost
 }
 
+/// The peer's own protocol: the best (and the median) of `runs` timed closed-loop runs of
+/// 100 plans, as plans per second.
+fn best_of(runs: usize, mut run: impl FnMut() -> f64) -> (f64, f64) {
+    let mut rates: Vec<f64> = (0..runs)
+        .map(|_| {
+            let t = std::time::Instant::now();
+            black_box(run());
+            STEPS as f64 / t.elapsed().as_secs_f64()
+        })
+        .collect();
+    rates.sort_by(f64::total_cmp);
+    (rates[runs - 1], rates[runs / 2])
+}
+
 fn report_costs() {
     let mut a = Mpc::new(
         peer_plant(),
@@ -111,6 +125,22 @@ fn report_costs() {
         "closed-loop cost over 100 steps (peer 530.5, clipped LQR 530.4), seeds 0..5: \
          ShootingCem {ca:.2?}, mbrl-optim Cem {cb:.2?}"
     );
+    // The numpy peer reports the best of 3 runs; the best and the median of 9 here.
+    let (best, median) = best_of(9, || closed_loop(&mut a, 0));
+    eprintln!("ShootingCem, best / median of 9 runs: {best:.0} / {median:.0} plans/s");
+    let (best, median) = best_of(9, || closed_loop(&mut b, 0));
+    eprintln!("mbrl-optim Cem, best / median of 9 runs: {best:.0} / {median:.0} plans/s");
+    #[cfg(feature = "parallel")]
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let (best, median) = pool.install(|| best_of(9, || closed_loop(&mut a, 0)));
+        eprintln!(
+            "ShootingCem, {threads} thread(s), best / median of 9 runs: {best:.0} / {median:.0} plans/s"
+        );
+    }
 }
 
 fn double_integrator(c: &mut Criterion) {
@@ -181,6 +211,8 @@ fn pendulum(c: &mut Criterion) {
         "pendulum closed-loop cost over 100 steps from hanging down (numpy peer: 355.2): {:.2}",
         run(&mut mpc)
     );
+    let (best, median) = best_of(5, || run(&mut mpc));
+    eprintln!("pendulum, best / median of 5 runs: {best:.0} / {median:.0} plans/s");
     group.bench_function("shooting_cem", |b| b.iter(|| black_box(run(&mut mpc))));
     #[cfg(feature = "parallel")]
     for threads in [1, 2] {
@@ -188,6 +220,10 @@ fn pendulum(c: &mut Criterion) {
             .num_threads(threads)
             .build()
             .unwrap();
+        let (best, median) = pool.install(|| best_of(5, || run(&mut mpc)));
+        eprintln!(
+            "pendulum, {threads} thread(s), best / median of 5 runs: {best:.0} / {median:.0} plans/s"
+        );
         group.bench_function(format!("shooting_cem_parallel_{threads}_threads"), |b| {
             pool.install(|| b.iter(|| black_box(run(&mut mpc))))
         });
@@ -213,6 +249,8 @@ fn pendulum(c: &mut Criterion) {
         "pendulum closed-loop cost, planning with the batched model: {:.2}",
         run_fast()
     );
+    let (best, median) = best_of(5, &mut run_fast);
+    eprintln!("pendulum, batched model, best / median of 5 runs: {best:.0} / {median:.0} plans/s");
     group.bench_function("shooting_cem_batched_model", |b| {
         b.iter(|| black_box(run_fast()))
     });

@@ -66,6 +66,14 @@ use crate::noise::NoiseRng;
 /// parallelism; fixed, so results do not depend on the number of threads).
 pub const BLOCK: usize = 64;
 
+/// The fewest blocks a rayon task takes: the blocks shared evenly between the threads
+/// in one split each (a plan's regions are short, so every extra split costs), which
+/// changes where blocks run, never what they compute.
+#[cfg(feature = "parallel")]
+pub(crate) fn min_blocks(blocks: usize) -> usize {
+    blocks.div_ceil(rayon::current_num_threads()).max(1)
+}
+
 /// Scores a population of action sequences from a state: see the [module docs](self).
 ///
 /// A population is `n` rows of `horizon * action_dim` actions (row-major, time-major
@@ -271,10 +279,12 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
         #[cfg(feature = "parallel")]
         {
             use rayon::prelude::*;
+            let min = min_blocks(costs.len().div_ceil(BLOCK));
             population
                 .par_chunks_mut(BLOCK * row_len)
                 .zip(costs.par_chunks_mut(BLOCK))
                 .zip(scratch.par_iter_mut())
+                .with_min_len(min)
                 .for_each(run);
         }
         #[cfg(not(feature = "parallel"))]
@@ -522,6 +532,7 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
                 .zip(costs.par_chunks_mut(BLOCK))
                 .zip(scratch.par_iter_mut())
                 .zip(seeds.par_iter())
+                .with_min_len(min_blocks(blocks))
                 .for_each(run);
         }
         #[cfg(not(feature = "parallel"))]

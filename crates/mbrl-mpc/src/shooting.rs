@@ -190,6 +190,7 @@ impl AskTell for RandomShooting {
             population
                 .par_chunks_mut(BLOCK * d)
                 .zip(self.seeds.par_iter())
+                .with_min_len(crate::rollout::min_blocks(self.seeds.len()))
                 .for_each(fill);
         }
         #[cfg(not(feature = "parallel"))]

@@ -253,7 +253,8 @@ impl Dynamics for NanBelow {
     }
     fn step(&self, x: &[f64], u: &[f64], next: &mut [f64]) {
         self.0.step(x, u, next);
-        if !(next[0] >= self.1) {
+        // Below the threshold, or no threshold at all (infinite): NaN.
+        if next[0] < self.1 || self.1.is_infinite() {
             next.fill(f64::NAN);
         }
     }
