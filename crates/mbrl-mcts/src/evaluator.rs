@@ -90,14 +90,26 @@ pub trait MdpEvaluator<M: Mdp> {
 /// to move at the leaf (1, 1/2 or 0). MDPs: takes uniformly random actions until a
 /// terminal state or `steps_left` steps and returns the discounted sum of the rewards.
 /// It keeps one move buffer, so a playout allocates nothing once the buffer has grown.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct RandomRollout<A> {
     buf: Vec<A>,
 }
 
 impl<A> Default for RandomRollout<A> {
     fn default() -> Self {
-        RandomRollout { buf: Vec::new() }
+        RandomRollout {
+            buf: crate::buffer::scratch(),
+        }
+    }
+}
+
+impl<A: Clone> Clone for RandomRollout<A> {
+    /// A new evaluator with its own buffer (of the same minimum room, see the crate's
+    /// notes on root parallelism).
+    fn clone(&self) -> Self {
+        RandomRollout {
+            buf: crate::buffer::clone_scratch(&self.buf),
+        }
     }
 }
 

@@ -92,6 +92,7 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+mod buffer;
 pub mod config;
 pub mod evaluator;
 pub mod mcts;

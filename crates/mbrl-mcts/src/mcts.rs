@@ -57,11 +57,27 @@ use mbrl_core::policy::Policy;
 use mbrl_core::seed::{rng_from_seed, task_seeds};
 use rand::{Rng, RngExt};
 
+use crate::buffer::{clone_scratch, scratch};
 use crate::config::{MctsConfig, Settings};
 use crate::evaluator::{Evaluator, RandomRollout};
 use crate::noise::RootNoise;
 use crate::select::{Scale, best_child};
 use crate::tree::{EAGER, EVALUATED, NodeId, ROOT, TERMINAL, Tree};
+
+impl<G: Game, E: Clone> Clone for SearchTree<G, E> {
+    fn clone(&self) -> Self {
+        SearchTree {
+            tree: self.tree.clone(),
+            settings: self.settings,
+            evaluator: self.evaluator.clone(),
+            root_state: self.root_state.clone(),
+            path: clone_scratch(&self.path),
+            moves: clone_scratch(&self.moves),
+            priors: self.priors.clone(),
+            noise: self.noise.clone(),
+        }
+    }
+}
 
 /// Where selection stopped.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -76,8 +92,10 @@ pub enum Selection {
 /// One search tree over a game with its evaluator, and the four phases of a simulation.
 ///
 /// [`Mcts`] drives one or several of these; the phases are public so that a simulation
-/// can be followed step by step (the worked example does).
-#[derive(Debug, Clone)]
+/// can be followed step by step (the worked example does). Aligned to 128 bytes, so that
+/// root-parallel trees side by side in a `Vec` share no cache line.
+#[derive(Debug)]
+#[repr(align(128))]
 pub struct SearchTree<G: Game, E> {
     tree: Tree<Option<G::Move>>,
     settings: Settings,
@@ -101,8 +119,8 @@ impl<G: Game, E: Evaluator<G>> SearchTree<G, E> {
             settings: Settings::new(config)?,
             evaluator,
             root_state: None,
-            path: Vec::new(),
-            moves: Vec::new(),
+            path: scratch(),
+            moves: scratch(),
             priors: Vec::new(),
             noise: RootNoise::default(),
         })

@@ -67,6 +67,7 @@ use mbrl_core::policy::Policy;
 use mbrl_core::seed::{rng_from_seed, task_seeds};
 use rand::Rng;
 
+use crate::buffer::{clone_scratch, scratch};
 use crate::config::{MctsConfig, Settings};
 use crate::evaluator::{MdpEvaluator, RandomRollout};
 use crate::mcts::{MoveStats, SearchResult, choose, normalise_priors};
@@ -116,7 +117,8 @@ fn state_in<S, A>(tree: &Tree<MdpLabel<S, A>>, id: NodeId) -> &S {
 }
 
 /// One search tree over an MDP with its evaluator, and the four phases; see the
-/// [module docs](self).
+/// [module docs](self). Aligned to 128 bytes (see [`SearchTree`](crate::SearchTree)).
+#[repr(align(128))]
 pub struct MdpSearchTree<M: Mdp, E> {
     tree: Tree<MdpLabel<M::State, M::Action>>,
     settings: Settings,
@@ -150,9 +152,9 @@ where
             settings: Settings::new(config)?,
             evaluator,
             has_root: false,
-            path: Vec::new(),
+            path: scratch(),
             depth: 0,
-            actions: Vec::new(),
+            actions: scratch(),
             priors: Vec::new(),
             noise: RootNoise::default(),
             bounds: MinMax::default(),
@@ -584,9 +586,9 @@ impl<M: Mdp, E: Clone> Clone for MdpSearchTree<M, E> {
             settings: self.settings,
             evaluator: self.evaluator.clone(),
             has_root: self.has_root,
-            path: self.path.clone(),
+            path: clone_scratch(&self.path),
             depth: self.depth,
-            actions: self.actions.clone(),
+            actions: clone_scratch(&self.actions),
             priors: self.priors.clone(),
             noise: self.noise.clone(),
             bounds: self.bounds,
