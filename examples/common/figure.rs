@@ -78,7 +78,10 @@ pub fn line_chart(
     let ys = series
         .iter()
         .flat_map(|s| s.points.iter().map(|p| p.1))
-        .chain(band.into_iter().flat_map(|b| b.iter().flat_map(|p| [p.1, p.2])));
+        .chain(
+            band.into_iter()
+                .flat_map(|b| b.iter().flat_map(|p| [p.1, p.2])),
+        );
     let (y0, y1) = range(ys);
     let mut chart = ChartBuilder::on(&root)
         .caption(title, ("sans-serif", 22))
@@ -103,16 +106,15 @@ pub fn line_chart(
         let color = COLORS[i % COLORS.len()];
         if s.markers {
             chart
-                .draw_series(
-                    s.points
-                        .iter()
-                        .map(|&p| Circle::new(p, 3, color.filled())),
-                )?
+                .draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled())))?
                 .label(s.name)
                 .legend(move |(x, y)| Circle::new((x + 10, y), 3, color.filled()));
         } else {
             chart
-                .draw_series(LineSeries::new(s.points.iter().copied(), color.stroke_width(2)))?
+                .draw_series(LineSeries::new(
+                    s.points.iter().copied(),
+                    color.stroke_width(2),
+                ))?
                 .label(s.name)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
         }

@@ -6,30 +6,30 @@
 //! cargo run --release --example tour -- --json    # one JSON object, for scripts
 //! ```
 
-#[path = "../common/mod.rs"]
-mod common;
-#[path = "../parts/envs.rs"]
-mod envs;
-#[path = "../parts/sgd.rs"]
-mod sgd;
+#[path = "../parts/anneal_tsp.rs"]
+mod anneal_tsp;
 #[path = "../parts/cem.rs"]
 mod cem;
+#[path = "../parts/cmaes_rosenbrock.rs"]
+mod cmaes_rosenbrock;
+#[path = "../common/mod.rs"]
+mod common;
+#[path = "../parts/dyna.rs"]
+mod dyna;
+#[path = "../parts/envs.rs"]
+mod envs;
+#[path = "../parts/gp.rs"]
+mod gp;
 #[path = "../parts/mcts_tictactoe.rs"]
 mod mcts_tictactoe;
 #[path = "../parts/mpc_double_integrator.rs"]
 mod mpc_double_integrator;
 #[path = "../parts/mpc_pendulum.rs"]
 mod mpc_pendulum;
-#[path = "../parts/anneal_tsp.rs"]
-mod anneal_tsp;
-#[path = "../parts/cmaes_rosenbrock.rs"]
-mod cmaes_rosenbrock;
-#[path = "../parts/gp.rs"]
-mod gp;
 #[path = "../parts/pets_pendulum.rs"]
 mod pets_pendulum;
-#[path = "../parts/dyna.rs"]
-mod dyna;
+#[path = "../parts/sgd.rs"]
+mod sgd;
 
 fn main() {
     let args = common::Args::parse();
