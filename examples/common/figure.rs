@@ -127,3 +127,54 @@ pub fn line_chart(
     root.present()?;
     Ok(())
 }
+
+/// Writes an SVG picture of a game board, `rows x cols` cells in reading order, each cell
+/// shaded by its `share` in [0, 1] and labelled with its text (the MCTS root visit counts
+/// on the board). `series` names what the shading shows; it is written as the legend.
+pub fn board_heatmap(
+    path: &Path,
+    title: &str,
+    series: &str,
+    rows: usize,
+    cols: usize,
+    cells: &[(String, f64)],
+) -> Result<(), Box<dyn std::error::Error>> {
+    assert_eq!(cells.len(), rows * cols, "one entry per cell");
+    let cell = 120i32;
+    let (w, h) = (cols as i32 * cell + 40, rows as i32 * cell + 110);
+    let root = SVGBackend::new(path, (w as u32, h as u32)).into_drawing_area();
+    root.fill(&WHITE)?;
+    root.draw(&Text::new(
+        title.to_string(),
+        (20, 12),
+        ("sans-serif", 20).into_font(),
+    ))?;
+    root.draw(&Text::new(
+        series.to_string(),
+        (20, h - 30),
+        ("sans-serif", 16).into_font(),
+    ))?;
+    let blue = COLORS[0];
+    for (i, (label, share)) in cells.iter().enumerate() {
+        let (r, c) = ((i / cols) as i32, (i % cols) as i32);
+        let (x0, y0) = (20 + c * cell, 50 + r * cell);
+        let t = share.clamp(0.0, 1.0);
+        let mix = |v: u8| (255.0 - t * (255.0 - v as f64)).round() as u8;
+        let fill = RGBColor(mix(blue.0), mix(blue.1), mix(blue.2));
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + cell, y0 + cell)],
+            fill.filled(),
+        ))?;
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + cell, y0 + cell)],
+            BLACK.stroke_width(2),
+        ))?;
+        root.draw(&Text::new(
+            label.clone(),
+            (x0 + 12, y0 + cell / 2 - 10),
+            ("sans-serif", 22).into_font(),
+        ))?;
+    }
+    root.present()?;
+    Ok(())
+}

@@ -1,6 +1,6 @@
 //! A Gaussian process learns a one-dimensional dynamics `s' = g(s) + e` from 40 noisy
 //! transitions: the fitted hyperparameters, a table of the prediction against the truth,
-//! the calibration of its 2-std band, and the growth of its epistemic uncertainty away
+//! the calibration of its central 95% interval, and the growth of its epistemic uncertainty away
 //! from the data.
 
 use mbrl::core::data::Dataset;
@@ -20,6 +20,8 @@ fn g(s: f64) -> f64 {
 
 const NOISE_SD: f64 = 0.05;
 const N_TRAIN: usize = 40;
+/// The 97.5% quantile of the standard normal: mean +- Z95 std is the central 95% interval.
+const Z95: f64 = 1.959_963_984_540_054;
 /// The states visited: the data covers [-3, 1.5]; beyond it the model must say it
 /// does not know.
 const LOW: f64 = -3.0;
@@ -105,7 +107,7 @@ pub fn run(args: &Args) -> Section {
     let covered = (0..n)
         .filter(|&i| {
             let y = g(xs[i]) + eps.sample(&mut rng);
-            (y - mean[i]).abs() <= 2.0 * (epi[i] + ale[i]).sqrt()
+            (y - mean[i]).abs() <= Z95 * (epi[i] + ale[i]).sqrt()
         })
         .count() as f64
         / n as f64;
@@ -116,10 +118,10 @@ pub fn run(args: &Args) -> Section {
         Some(&format!("below the noise std {NOISE_SD}")),
     );
     s.metric(
-        "coverage_2std",
-        "fresh transitions inside mean +- 2 std",
+        "coverage_95",
+        "fresh transitions inside the central 95% interval, mean +- 1.96 std",
         covered,
-        Some("0.954 for a calibrated Gaussian"),
+        Some("0.95 for a calibrated model"),
     );
     let inside = (epi.iter().map(|v| v.sqrt()).sum::<f64>()) / n as f64;
     let far = gp.predict_distribution(&[4.0]).expect("fitted").epistemic[0].sqrt();

@@ -15,7 +15,7 @@ use mbrl::mcts::tree::ROOT;
 use mbrl::mcts::{Evaluator, Mcts, MctsConfig, SearchTree, Selection, Uct};
 use rand::{Rng, RngExt};
 
-use crate::common::figure::{Series, line_chart};
+use crate::common::figure::{Series, board_heatmap, line_chart};
 use crate::common::{Args, Section};
 
 /// The default evaluator (uniform priors, one uniformly random playout), keeping its
@@ -286,9 +286,20 @@ pub fn run(args: &Args) -> Section {
     let mut g = TicTacToe::new();
     let mut moves = Vec::new();
     let mut game = Vec::new();
+    // The root visit counts of X's first search (the empty board), for the board figure.
+    let mut first_visits: Option<Vec<(usize, u32)>> = None;
     while g.outcome().is_none() {
         let mv = if g.to_move() == Player::First {
             let result = mcts.search(&g, &mut rng).expect("a game in progress");
+            if first_visits.is_none() {
+                first_visits = Some(
+                    result
+                        .moves()
+                        .iter()
+                        .map(|m| (m.mv as usize, m.visits as u32))
+                        .collect(),
+                );
+            }
             let stats: Vec<String> = result
                 .moves()
                 .iter()
@@ -318,6 +329,36 @@ pub fn run(args: &Args) -> Section {
     s.line(format!("  result: {}", outcome_text(outcome)));
     s.value("game", game);
     s.value("game_result", outcome_text(outcome));
+
+    if let Some(visits) = first_visits {
+        let total: u32 = visits.iter().map(|v| v.1).sum();
+        let max = visits.iter().map(|v| v.1).max().unwrap_or(1).max(1);
+        let cells: Vec<(String, f64)> = (1..=9)
+            .map(|cell| {
+                let n = visits.iter().find(|v| v.0 == cell).map_or(0, |v| v.1);
+                (format!("{cell}: N = {n}"), n as f64 / max as f64)
+            })
+            .collect();
+        s.value(
+            "first_move_visits",
+            (1..=9)
+                .map(|cell| visits.iter().find(|v| v.0 == cell).map_or(0, |v| v.1))
+                .collect::<Vec<_>>(),
+        );
+        let path = args.figure_path("mcts_root_visits.svg");
+        if board_heatmap(
+            &path,
+            &format!("UCT root visit counts, empty board ({total} simulations)"),
+            "root visits N(s, a) by cell (darker = more)",
+            3,
+            3,
+            &cells,
+        )
+        .is_ok()
+        {
+            s.figure(path);
+        }
+    }
 
     // ---- Against the random player, next to the plain Python UCT. ----
     let (xw, xd, xl) = vs_random(Player::First, 1000, 100, args.seed + 1);

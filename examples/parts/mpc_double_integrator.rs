@@ -119,11 +119,11 @@ pub fn run(args: &Args) -> Section {
         .with_bounds(mbrl::core::control::Bounds::uniform(1, -1.0, 1.0).expect("valid"))
         .expect("1-D action");
     let mut rng = rng_from_seed(args.seed);
-    let t = simulate(&p, p.cost(), &mut clipped, &[5.0, 0.0], 400, &mut rng).expect("runs");
+    let lqr_run = simulate(&p, p.cost(), &mut clipped, &[5.0, 0.0], 400, &mut rng).expect("runs");
     s.metric(
         "clipped_lqr_cost_5_0",
         "clipped LQR from (5, 0), 400 steps",
-        t.stage_cost(),
+        lqr_run.stage_cost(),
         None,
     );
 
@@ -267,9 +267,22 @@ pub fn run(args: &Args) -> Section {
             series.push(Series::line(name, points));
         }
     }
+    let dt = 0.1;
+    series.push(Series::line(
+        "x, LQR (clipped)",
+        (0..=lqr_run.len())
+            .map(|k| (k as f64 * dt, lqr_run.state(k)[0]))
+            .collect(),
+    ));
+    series.push(Series::line(
+        "u, LQR (clipped)",
+        (0..lqr_run.len())
+            .map(|k| (k as f64 * dt, lqr_run.action(k)[0]))
+            .collect(),
+    ));
     match line_chart(
         &path,
-        "CEM-MPC of the double integrator from (5, 0), |u| <= 1",
+        "CEM-MPC against LQR: the double integrator from (5, 0), |u| <= 1",
         "time (s)",
         "position x, velocity v, action u",
         &series,

@@ -89,13 +89,22 @@ pub fn run(args: &Args) -> Section {
     };
     let mut curves = Vec::new();
     let mut fitted = Vec::new();
+    // The parameter path of the first (Adam) run: (epoch, w_j) for j = 0, 1, 2.
+    let mut param_path: [Vec<(f64, f64)>; 3] = Default::default();
     for (name, config) in [("Adam", adam), ("plain SGD", plain)] {
         let mut sgd = Sgd::new(config, &[0.0; 3]).expect("valid config");
         let mut rng = rng_from_seed(args.seed.wrapping_add(1000));
         let mut curve = Vec::with_capacity(500);
         for epoch in 1..=500 {
             match sgd.epoch(&loss, &mut rng) {
-                Ok(l) => curve.push((epoch as f64, (l - ls_loss).max(1e-16).log10())),
+                Ok(l) => {
+                    curve.push((epoch as f64, (l - ls_loss).max(1e-16).log10()));
+                    if name == "Adam" {
+                        for (j, w) in sgd.params().iter().enumerate() {
+                            param_path[j].push((epoch as f64, *w));
+                        }
+                    }
+                }
                 Err(e) => {
                     eprintln!("{name} stopped at epoch {epoch}: {e}");
                     break;
@@ -149,6 +158,28 @@ pub fn run(args: &Args) -> Section {
         "SGD on 100 transitions: loss above least squares",
         "epoch",
         "log10(L(theta) - L(least squares))",
+        &series,
+        None,
+    )
+    .expect("the figure is written");
+    s.figure(path);
+
+    let path = args.figure_path("sgd_parameter_path.svg");
+    let epochs = param_path[0].len() as f64;
+    let flat = |v: f64| vec![(1.0, v), (epochs, v)];
+    let series = vec![
+        Series::line("w0 (intercept)", param_path[0].clone()),
+        Series::line("w1 (state)", param_path[1].clone()),
+        Series::line("w2 (action)", param_path[2].clone()),
+        Series::line("least squares w0", flat(ls[0])),
+        Series::line("least squares w1", flat(ls[1])),
+        Series::line("least squares w2", flat(ls[2])),
+    ];
+    line_chart(
+        &path,
+        "SGD (Adam) parameter path toward least squares",
+        "epoch",
+        "parameter value",
         &series,
         None,
     )
