@@ -41,13 +41,13 @@
 //! ```
 
 use mbrl_core::error::{
-    Error, Result, check_all_finite, check_at_least, check_dim, check_non_negative, check_positive,
+    Error, Result, check_at_least, check_dim, check_non_negative, check_positive,
     check_unit_interval,
 };
 use mbrl_core::optim::{AskTell, rank_cost};
 use rand::Rng;
 
-use crate::noise::NoiseRng;
+use crate::noise::{fill_blocks, warm_spread};
 use crate::rollout::BLOCK;
 
 /// The configuration of [`ShootingCem`].
@@ -208,28 +208,11 @@ impl AskTell for ShootingCem {
         }
         let (mean, std) = (&self.mean[..], &self.std[..]);
         let d = self.dim;
-        let fill = |(block, &seed): (&mut [f64], &u64)| {
-            let mut noise = NoiseRng::seed_from_u64(seed);
+        fill_blocks(population, d, &self.seeds, |noise, block| {
             for row in block.chunks_exact_mut(d) {
                 noise.fill_gaussian_row(mean, std, row);
             }
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            population
-                .par_chunks_mut(BLOCK * d)
-                .zip(self.seeds.par_iter())
-                .with_min_len(crate::rollout::min_blocks(self.seeds.len()))
-                .for_each(fill);
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            population
-                .chunks_mut(BLOCK * d)
-                .zip(self.seeds.iter())
-                .for_each(fill);
-        }
+        });
         Ok(())
     }
 
@@ -312,22 +295,13 @@ impl AskTell for ShootingCem {
     }
 
     fn warm_start(&mut self, mean: &[f64], spread: Option<&[f64]>) -> Result<()> {
-        check_dim("mean", self.dim, mean.len())?;
-        check_all_finite("mean", mean)?;
-        match spread {
-            Some(s) => {
-                check_dim("spread", self.dim, s.len())?;
-                if let Some(i) = s.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-                    return Err(Error::invalid(
-                        "spread",
-                        s[i],
-                        format!("must be non-negative and finite (coordinate {i})"),
-                    ));
-                }
-                self.std.copy_from_slice(s);
-            }
-            None => self.std.fill(self.config.initial_std),
-        }
+        warm_spread(
+            self.dim,
+            mean,
+            spread,
+            &mut self.std,
+            self.config.initial_std,
+        )?;
         self.mean.copy_from_slice(mean);
         self.best_cost = f64::INFINITY;
         Ok(())

@@ -51,7 +51,7 @@ use mbrl_core::error::{
 use mbrl_core::optim::AskTell;
 use rand::Rng;
 
-use crate::noise::{NoiseRng, ZIGGURAT, standard_normal_with};
+use crate::noise::{ZIGGURAT, fill_blocks, standard_normal_with, warm_spread};
 use crate::rollout::BLOCK;
 
 /// Writes the MPPI weights `w_k = exp(-(S_k - min S) / lambda) / eta` of `costs` into
@@ -272,8 +272,7 @@ impl AskTell for Mppi {
         }
         let (mean, std, noise, m) = (&self.mean[..], &self.std[..], &self.noise, self.m);
         let chol = &self.chol[..];
-        let fill = |(block, &seed): (&mut [f64], &u64)| {
-            let mut g = NoiseRng::seed_from_u64(seed);
+        fill_blocks(population, d, &self.seeds, |g, block| {
             match noise {
                 Noise::Diagonal => {
                     for row in block.chunks_exact_mut(d) {
@@ -287,7 +286,7 @@ impl AskTell for Mppi {
                             // a = u + L z, filling z into `a` first (L is lower triangular,
                             // so row i of L z needs z_0..z_i: go from the last row up).
                             for z in a.iter_mut() {
-                                *z = standard_normal_with(&mut g, zig);
+                                *z = standard_normal_with(g, zig);
                             }
                             for i in (0..m).rev() {
                                 let mut e = 0.0;
@@ -300,23 +299,7 @@ impl AskTell for Mppi {
                     }
                 }
             }
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            population
-                .par_chunks_mut(BLOCK * d)
-                .zip(self.seeds.par_iter())
-                .with_min_len(crate::rollout::min_blocks(self.seeds.len()))
-                .for_each(fill);
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            population
-                .chunks_mut(BLOCK * d)
-                .zip(self.seeds.iter())
-                .for_each(fill);
-        }
+        });
         Ok(())
     }
 
@@ -391,27 +374,19 @@ impl AskTell for Mppi {
     }
 
     fn warm_start(&mut self, mean: &[f64], spread: Option<&[f64]>) -> Result<()> {
-        let d = self.dim();
-        check_dim("mean", d, mean.len())?;
-        check_all_finite("mean", mean)?;
-        match spread {
-            Some(s) => {
-                check_dim("spread", d, s.len())?;
-                if let Some(i) = s.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-                    return Err(Error::invalid(
-                        "spread",
-                        s[i],
-                        format!("must be non-negative and finite (coordinate {i})"),
-                    ));
-                }
-                self.std.copy_from_slice(s);
-                self.noise = Noise::Diagonal;
-            }
-            None => {
-                self.std.fill(self.config.noise_std);
-                self.noise = self.configured;
-            }
-        }
+        let given = warm_spread(
+            self.dim(),
+            mean,
+            spread,
+            &mut self.std,
+            self.config.noise_std,
+        )?;
+        // A given spread replaces the configured covariance by a diagonal one.
+        self.noise = if given {
+            Noise::Diagonal
+        } else {
+            self.configured
+        };
         self.mean.copy_from_slice(mean);
         self.best_cost = f64::INFINITY;
         Ok(())

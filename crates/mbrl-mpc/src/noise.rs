@@ -263,6 +263,66 @@ fn slow_normal(rng: &mut NoiseRng, z: &Ziggurat, mut i: usize, mut u: f64, mut x
     }
 }
 
+/// Fills `population` (rows of `d` numbers) block by block: block `b` (of
+/// [`BLOCK`](crate::rollout::BLOCK) rows) gets its own generator seeded with `seeds[b]`
+/// and is written by `fill(generator, block)`. With the `parallel` feature the blocks
+/// run on rayon's threads; the numbers are the same either way, since every block's
+/// stream is fixed by its seed.
+pub(crate) fn fill_blocks<F>(population: &mut [f64], d: usize, seeds: &[u64], fill: F)
+where
+    F: Fn(&mut NoiseRng, &mut [f64]) + Sync,
+{
+    let one = |(block, &seed): (&mut [f64], &u64)| fill(&mut NoiseRng::seed_from_u64(seed), block);
+    let width = crate::rollout::BLOCK * d;
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        population
+            .par_chunks_mut(width)
+            .zip(seeds.par_iter())
+            .with_min_len(crate::rollout::min_blocks(seeds.len()))
+            .for_each(one);
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        population.chunks_mut(width).zip(seeds.iter()).for_each(one);
+    }
+}
+
+/// The checks and the spread of a sampler's `warm_start`: `mean` has `d` finite
+/// entries; `spread`, when given, has `d` entries that are finite and non-negative and
+/// is copied into `std`, else `std` is filled with `default`. Returns whether a spread
+/// was given.
+pub(crate) fn warm_spread(
+    d: usize,
+    mean: &[f64],
+    spread: Option<&[f64]>,
+    std: &mut [f64],
+    default: f64,
+) -> mbrl_core::Result<bool> {
+    use mbrl_core::error::{check_all_finite, check_dim};
+    check_dim("mean", d, mean.len())?;
+    check_all_finite("mean", mean)?;
+    match spread {
+        Some(s) => {
+            check_dim("spread", d, s.len())?;
+            if let Some(i) = s.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
+                return Err(mbrl_core::Error::invalid(
+                    "spread",
+                    s[i],
+                    format!("must be non-negative and finite (coordinate {i})"),
+                ));
+            }
+            std.copy_from_slice(s);
+            Ok(true)
+        }
+        None => {
+            std.fill(default);
+            Ok(false)
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

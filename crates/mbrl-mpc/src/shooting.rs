@@ -38,7 +38,7 @@ use mbrl_core::error::{
 use mbrl_core::optim::AskTell;
 use rand::Rng;
 
-use crate::noise::NoiseRng;
+use crate::noise::{fill_blocks, warm_spread};
 use crate::rollout::BLOCK;
 
 /// Where random shooting draws its sequences from.
@@ -172,8 +172,7 @@ impl AskTell for RandomShooting {
         }
         let uniform = matches!(self.config.sampler, ShootingSampler::Uniform(_));
         let (centre, std, lower, width) = (&self.centre, &self.std, &self.lower, &self.width);
-        let fill = |(block, &seed): (&mut [f64], &u64)| {
-            let mut g = NoiseRng::seed_from_u64(seed);
+        fill_blocks(population, d, &self.seeds, |g, block| {
             for row in block.chunks_exact_mut(d) {
                 if uniform {
                     for ((x, &lo), &w) in row.iter_mut().zip(lower).zip(width) {
@@ -183,23 +182,7 @@ impl AskTell for RandomShooting {
                     g.fill_gaussian_row(centre, std, row);
                 }
             }
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            population
-                .par_chunks_mut(BLOCK * d)
-                .zip(self.seeds.par_iter())
-                .with_min_len(crate::rollout::min_blocks(self.seeds.len()))
-                .for_each(fill);
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            population
-                .chunks_mut(BLOCK * d)
-                .zip(self.seeds.iter())
-                .for_each(fill);
-        }
+        });
         if self.include_centre {
             population[..d].copy_from_slice(&self.centre);
             self.include_centre = false;
@@ -250,22 +233,13 @@ impl AskTell for RandomShooting {
     }
 
     fn warm_start(&mut self, mean: &[f64], spread: Option<&[f64]>) -> Result<()> {
-        check_dim("mean", self.dim, mean.len())?;
-        check_all_finite("mean", mean)?;
-        match spread {
-            Some(s) => {
-                check_dim("spread", self.dim, s.len())?;
-                if let Some(i) = s.iter().position(|v| !(v.is_finite() && *v >= 0.0)) {
-                    return Err(Error::invalid(
-                        "spread",
-                        s[i],
-                        format!("must be non-negative and finite (coordinate {i})"),
-                    ));
-                }
-                self.std.copy_from_slice(s);
-            }
-            None => self.std.fill(self.config.initial_std),
-        }
+        warm_spread(
+            self.dim,
+            mean,
+            spread,
+            &mut self.std,
+            self.config.initial_std,
+        )?;
         self.centre.copy_from_slice(mean);
         self.best_cost = f64::INFINITY;
         self.include_centre = true;
