@@ -16,10 +16,10 @@
 //! `mbrl-optim`'s CEM is the general-purpose method (full covariance, quantile elites,
 //! bounds, iCEM); any [`AskTell`] drives the controller. This one exists for speed: a
 //! plan of the benchmark problem draws 50,000 normals, and that is most of its time.
-//! [`ShootingCem`] draws them from a [`NoiseRng`] (wyrand and a ziggurat, several
-//! times faster than ChaCha8 with `rand_distr`'s normal) seeded from the caller's
-//! generator once per block of [`BLOCK`] rows and per generation, and with the `parallel`
-//! feature it fills the blocks on rayon's threads. The block seeds are drawn before the
+//! [`ShootingCem`] draws them from a [`NoiseRng`](crate::noise::NoiseRng) (wyrand and a
+//! ziggurat, several times faster than ChaCha8 with `rand_distr`'s normal) seeded from
+//! the caller's generator once per block of [`BLOCK`] rows and per generation, and with
+//! the `parallel` feature it fills the blocks on rayon's threads. The block seeds are drawn before the
 //! split, so the population is bitwise the same for a seed whatever the number of threads.
 //!
 //! ```
