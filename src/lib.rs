@@ -54,3 +54,33 @@ pub use mbrl_uncertainty as uncertainty;
 
 #[cfg(feature = "dyna")]
 pub use mbrl_dyna as dyna;
+
+/// The code of the guides in `docs/guides/`, compiled and run as doctests, so that what
+/// the guides teach stays the API as it is.
+#[cfg(all(
+    doctest,
+    feature = "envs",
+    feature = "optim",
+    feature = "mcts",
+    feature = "mpc",
+    feature = "uncertainty",
+    feature = "dyna"
+))]
+mod guides {
+    #[doc = include_str!("../docs/guides/01-sgd.md")]
+    struct Sgd;
+    #[doc = include_str!("../docs/guides/02-cem.md")]
+    struct Cem;
+    #[doc = include_str!("../docs/guides/03-annealing-and-evolution.md")]
+    struct AnnealingAndEvolution;
+    #[doc = include_str!("../docs/guides/04-mcts.md")]
+    struct Mcts;
+    #[doc = include_str!("../docs/guides/05-mpc.md")]
+    struct Mpc;
+    #[doc = include_str!("../docs/guides/06-uncertainty.md")]
+    struct Uncertainty;
+    #[doc = include_str!("../docs/guides/07-model-based-loop.md")]
+    struct ModelBasedLoop;
+    #[doc = include_str!("../docs/guides/08-dyna.md")]
+    struct Dyna;
+}
