@@ -68,10 +68,12 @@ pub const BLOCK: usize = 64;
 
 /// The fewest blocks a rayon task takes: the blocks shared evenly between the threads
 /// in one split each (a plan's regions are short, so every extra split costs), which
-/// changes where blocks run, never what they compute.
+/// changes where blocks run, never what they compute. Rounded down: rayon splits a range
+/// only when both halves keep at least this length, so rounding up would leave an odd
+/// number of blocks (79 for a population of 5000) on one thread.
 #[cfg(feature = "parallel")]
 pub(crate) fn min_blocks(blocks: usize) -> usize {
-    blocks.div_ceil(rayon::current_num_threads()).max(1)
+    (blocks / rayon::current_num_threads()).max(1)
 }
 
 /// Scores a population of action sequences from a state: see the [module docs](self).
