@@ -17,7 +17,7 @@
 //! | [`TicTacToe`] | `Game`, move = cell 1..=9 | lines of three; 5,478 positions, value 0 | UCT, PUCT |
 //! | [`ConnectFour`] | `Game`, move = column 1..=7 | 7 x 6, four in a line by shifts of 1, 7, 6, 8 | UCT, PUCT |
 //! | [`DoubleIntegrator`] | `Dynamics`, `Cost` | `p += v dt + u dt^2/2`, `v += u dt` (or Euler); `x'Qx + u'Ru` | MPC, LQR |
-//! | [`Pendulum`] | `SampledDynamics`, `Cost` | `w' = clip(w + (15 sin th + 3 u) dt, 8)`, `th' = th + w' dt`; `th^2 + 0.1 w^2 + 0.001 u^2` | swing-up MPC, learned models |
+//! | [`Pendulum`] | `SampledDynamics`, `Cost` | `w' = clip(w + (15 sin th + 3 u) dt, 8)`, `th' = th + w' dt`; `wrap(th)^2 + 0.1 w^2 + 0.001 u^2` (`wrap` into `[-pi, pi)`) | swing-up MPC, learned models |
 //! | [`Chain`] | `FiniteMdp`, `TabularModel` | `S0 - S1 - S2`, `R` right, `L` left, `+1` at `S2`; optional slip | Dyna-Q, MCTS on MDPs |
 //! | [`GridMaze`], [`ChangingMaze`] | `FiniteMdp`, `TabularModel` | four moves on a grid, `+1` at the goal; `V*(s) = gamma^(d(s) - 1)` | Dyna-Q, Dyna-Q+, prioritized sweeping |
 //!

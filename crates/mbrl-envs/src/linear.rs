@@ -7,8 +7,9 @@
 //!
 //! with `sigma = 0.1` by default. The system is linear in its unknown coefficients
 //! `theta = (1, 0.5)` ([`LinearSystem1D::STATE_COEF`], [`LinearSystem1D::ACTION_COEF`]),
-//! so a learner fitting `s' = theta_s s + theta_a a` by least squares or stochastic
-//! gradient descent on transitions collected under random actions should recover them,
+//! so a learner fitting `s' = w0 + w1 s + w2 a` (the worked example's transition model,
+//! with an intercept `w0` whose true value is 0) by least squares or stochastic gradient
+//! descent on transitions collected under random actions should recover `(0, 1, 0.5)`,
 //! with an irreducible mean squared error of `sigma^2`.
 //!
 //! It is the "learn the model from random interaction" step of model-based RL in its
