@@ -286,19 +286,18 @@ pub fn run(args: &Args) -> Section {
     let mut g = TicTacToe::new();
     let mut moves = Vec::new();
     let mut game = Vec::new();
-    // The root visit counts of X's first search (the empty board), for the board figure.
-    let mut first_visits: Option<Vec<(usize, u32)>> = None;
+    // The root visit counts of X's first search (the empty board) by cell 1..=9, for the
+    // board figure.
+    let mut first_visits: Option<[u64; 9]> = None;
     while g.outcome().is_none() {
         let mv = if g.to_move() == Player::First {
             let result = mcts.search(&g, &mut rng).expect("a game in progress");
             if first_visits.is_none() {
-                first_visits = Some(
-                    result
-                        .moves()
-                        .iter()
-                        .map(|m| (m.mv as usize, m.visits as u32))
-                        .collect(),
-                );
+                let mut by_cell = [0; 9];
+                for m in result.moves() {
+                    by_cell[usize::from(m.mv) - 1] = m.visits;
+                }
+                first_visits = Some(by_cell);
             }
             let stats: Vec<String> = result
                 .moves()
@@ -331,20 +330,13 @@ pub fn run(args: &Args) -> Section {
     s.value("game_result", outcome_text(outcome));
 
     if let Some(visits) = first_visits {
-        let total: u32 = visits.iter().map(|v| v.1).sum();
-        let max = visits.iter().map(|v| v.1).max().unwrap_or(1).max(1);
+        let total: u64 = visits.iter().sum();
+        let max = visits.iter().copied().max().unwrap_or(1).max(1);
         let cells: Vec<(String, f64)> = (1..=9)
-            .map(|cell| {
-                let n = visits.iter().find(|v| v.0 == cell).map_or(0, |v| v.1);
-                (format!("{cell}: N = {n}"), n as f64 / max as f64)
-            })
+            .zip(visits)
+            .map(|(cell, n)| (format!("{cell}: N = {n}"), n as f64 / max as f64))
             .collect();
-        s.value(
-            "first_move_visits",
-            (1..=9)
-                .map(|cell| visits.iter().find(|v| v.0 == cell).map_or(0, |v| v.1))
-                .collect::<Vec<_>>(),
-        );
+        s.value("first_move_visits", visits.to_vec());
         let path = args.figure_path("mcts_root_visits.svg");
         if board_heatmap(
             &path,
