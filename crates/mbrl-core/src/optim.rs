@@ -255,6 +255,36 @@ pub trait AskTell {
     /// # Errors
     /// Wrong lengths, non-finite values, or a negative spread.
     fn warm_start(&mut self, mean: &[f64], spread: Option<&[f64]>) -> Result<()>;
+
+    /// Prepares the next population to be written block by block instead of by
+    /// [`AskTell::ask`]: everything random is drawn from `rng` here, and the returned
+    /// [`BlockAsk`] then writes any block, in any order and from any thread, so that a
+    /// caller can write each block just before it evaluates it (a planner that rolls
+    /// a block out on the thread that wrote it finds the block in that thread's cache).
+    /// The population written is the one [`AskTell::ask`] would write from the same
+    /// generator state. The default, `None`, says the optimizer writes whole populations
+    /// only; the caller then uses `ask`.
+    ///
+    /// # Errors
+    /// As [`AskTell::ask`].
+    fn ask_blocks<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<Option<&dyn BlockAsk>> {
+        let _ = rng;
+        Ok(None)
+    }
+}
+
+/// A population prepared by [`AskTell::ask_blocks`], written one block of rows at a time.
+///
+/// Block `b` is rows `b * block_rows()` up to `(b + 1) * block_rows()` of the population
+/// (`population_size() x dim()`, row-major; the last block may be shorter). Writing a
+/// block depends only on `b`, never on which blocks were written before or by which
+/// thread.
+pub trait BlockAsk: Sync {
+    /// The rows of a block.
+    fn block_rows(&self) -> usize;
+
+    /// Writes block `b` into `rows` (its rows times `dim()` numbers).
+    fn fill_block(&self, b: usize, rows: &mut [f64]);
 }
 
 /// One ask-evaluate-tell generation of `optimizer` on `objective`, with the caller's

@@ -85,7 +85,7 @@ use mbrl_core::error::{
 };
 use mbrl_core::mdp::{Mdp, Step};
 use mbrl_core::model::ProbabilisticRegressor;
-use mbrl_core::optim::{AskTell, Control, NoObserver};
+use mbrl_core::optim::{AskTell, BlockAsk, Control, NoObserver};
 use mbrl_core::policy::{Policy, rollout};
 use mbrl_core::replay::Transition;
 use mbrl_core::seed::rng_from_seed;
@@ -238,6 +238,25 @@ where
         match self {
             ModelEvaluator::Mean(r) => r.evaluate(state, population, bounds, costs, rng),
             ModelEvaluator::Particles(r) => r.evaluate(state, population, bounds, costs, rng),
+        }
+    }
+
+    fn fill_and_evaluate<R: Rng + ?Sized>(
+        &mut self,
+        state: &[f64],
+        population: &mut [f64],
+        fill: &dyn BlockAsk,
+        bounds: Option<&Bounds>,
+        costs: &mut [f64],
+        rng: &mut R,
+    ) {
+        match self {
+            ModelEvaluator::Mean(r) => {
+                r.fill_and_evaluate(state, population, fill, bounds, costs, rng)
+            }
+            ModelEvaluator::Particles(r) => {
+                r.fill_and_evaluate(state, population, fill, bounds, costs, rng)
+            }
         }
     }
 }

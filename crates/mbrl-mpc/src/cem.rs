@@ -16,11 +16,13 @@
 //! `mbrl-optim`'s CEM is the general-purpose method (full covariance, quantile elites,
 //! bounds, iCEM); any [`AskTell`] drives the controller. This one exists for speed: a
 //! plan of the benchmark problem draws 50,000 normals, and that is most of its time.
-//! [`ShootingCem`] draws them from a [`NoiseRng`](crate::noise::NoiseRng) (wyrand and a
-//! ziggurat, several times faster than ChaCha8 with `rand_distr`'s normal) seeded from
-//! the caller's generator once per block of [`BLOCK`] rows and per generation, and with
-//! the `parallel` feature it fills the blocks on rayon's threads. The block seeds are drawn before the
-//! split, so the population is bitwise the same for a seed whatever the number of threads.
+//! [`ShootingCem`] draws them from a [`NoiseRng`] (wyrand and a ziggurat, several times
+//! faster than ChaCha8 with `rand_distr`'s normal) seeded from the caller's generator once
+//! per block of [`BLOCK`] rows and per generation. It also asks block by block
+//! ([`AskTell::ask_blocks`]), so the controller writes each block just before it rolls it
+//! out, and with the `parallel` feature the blocks run on the planning [team](crate::team).
+//! The block seeds are drawn before the split, so the population is bitwise the same for a
+//! seed whatever the number of threads.
 //!
 //! ```
 //! use mbrl_core::optim::{AskTell, Objective, from_fn};
@@ -44,10 +46,10 @@ use mbrl_core::error::{
     Error, Result, check_at_least, check_dim, check_non_negative, check_positive,
     check_unit_interval,
 };
-use mbrl_core::optim::{AskTell, rank_cost};
+use mbrl_core::optim::{AskTell, BlockAsk, rank_cost};
 use rand::Rng;
 
-use crate::noise::{fill_blocks, warm_spread};
+use crate::noise::{NoiseRng, fill_all, warm_spread};
 use crate::rollout::BLOCK;
 
 /// The configuration of [`ShootingCem`].
@@ -188,6 +190,31 @@ pub(crate) fn order_key(cost: f64) -> u64 {
     }
 }
 
+impl ShootingCem {
+    /// A seed per block for the next population, from the caller's generator.
+    fn draw_seeds<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        for s in &mut self.seeds {
+            *s = rng.next_u64();
+        }
+    }
+}
+
+/// The population of the last [`AskTell::ask`] or [`AskTell::ask_blocks`], block by
+/// block: block `b` is drawn from its own generator, seeded by the `b`-th number drawn
+/// from the caller's.
+impl BlockAsk for ShootingCem {
+    fn block_rows(&self) -> usize {
+        BLOCK
+    }
+
+    fn fill_block(&self, b: usize, rows: &mut [f64]) {
+        let mut noise = NoiseRng::seed_from_u64(self.seeds[b]);
+        for row in rows.chunks_exact_mut(self.dim) {
+            noise.fill_gaussian_row(&self.mean, &self.std, row);
+        }
+    }
+}
+
 impl AskTell for ShootingCem {
     fn dim(&self) -> usize {
         self.dim
@@ -203,17 +230,14 @@ impl AskTell for ShootingCem {
             self.config.population * self.dim,
             population.len(),
         )?;
-        for s in &mut self.seeds {
-            *s = rng.next_u64();
-        }
-        let (mean, std) = (&self.mean[..], &self.std[..]);
-        let d = self.dim;
-        fill_blocks(population, d, &self.seeds, |noise, block| {
-            for row in block.chunks_exact_mut(d) {
-                noise.fill_gaussian_row(mean, std, row);
-            }
-        });
+        self.draw_seeds(rng);
+        fill_all(population, self.dim, self);
         Ok(())
+    }
+
+    fn ask_blocks<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<Option<&dyn BlockAsk>> {
+        self.draw_seeds(rng);
+        Ok(Some(self))
     }
 
     fn tell(&mut self, population: &[f64], costs: &[f64]) -> Result<()> {

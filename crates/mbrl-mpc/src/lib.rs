@@ -81,13 +81,14 @@
 //!
 //! ## Features
 //!
-//! - `parallel`: rollouts and noise are computed block by block on rayon's threads. The
-//!   blocks and their seeds do not depend on the number of threads, so a seed gives the
-//!   same plans with any number of threads, and with or without the feature.
+//! - `parallel`: rollouts and noise are computed block by block by the planning thread
+//!   and helpers on rayon's threads that stay awake between a plan's loops ([`team`]).
+//!   The blocks and their seeds do not depend on the number of threads, so a seed gives
+//!   the same plans with any number of threads, and with or without the feature.
 //! - `serde`: `Serialize` / `Deserialize` on configurations, LQR solutions and
 //!   trajectories.
 
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 
 pub mod agent;
@@ -100,6 +101,7 @@ pub mod noise;
 pub mod rollout;
 pub mod shooting;
 pub mod simulate;
+pub mod team;
 
 pub use agent::{
     Agent, AgentConfig, AgentState, ControlTask, Episode, EpisodeObserver, EpisodeRecord,

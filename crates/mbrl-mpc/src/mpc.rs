@@ -79,6 +79,7 @@ use mbrl_core::policy::Policy;
 use rand::Rng;
 
 use crate::rollout::{Evaluator, ParticleConfig, ParticleRollout, Rollout};
+use crate::team::LineBuf;
 
 /// What fills the end of the plan when it is shifted (and the whole plan after a reset).
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -168,8 +169,8 @@ pub struct Mpc<E, O> {
     warm_spread: Option<Vec<f64>>,
     cold_spread: Option<Vec<f64>>,
     plan: Vec<f64>,
-    population: Vec<f64>,
-    costs: Vec<f64>,
+    population: LineBuf<f64>,
+    costs: LineBuf<f64>,
     has_plan: bool,
     cursor: usize,
     last: PlanStats,
@@ -220,6 +221,30 @@ where
 }
 
 /// The per-coordinate spread of a whole plan, or `None` for the optimizer's own.
+/// The least finite cost (infinite if none) and the number of non-finite costs, in 8
+/// independent lanes (a single running minimum is a chain of dependent instructions).
+fn finite_min(costs: &[f64]) -> (f64, u64) {
+    let mut lanes = [f64::INFINITY; 8];
+    let mut bad = [0u64; 8];
+    let mut chunks = costs.chunks_exact(8);
+    for chunk in &mut chunks {
+        for ((l, b), &c) in lanes.iter_mut().zip(&mut bad).zip(chunk) {
+            let finite = c.is_finite();
+            *b += u64::from(!finite);
+            *l = if finite && c < *l { c } else { *l };
+        }
+    }
+    for (l, (b, &c)) in lanes.iter_mut().zip(bad.iter_mut().zip(chunks.remainder())) {
+        let finite = c.is_finite();
+        *b += u64::from(!finite);
+        *l = if finite && c < *l { c } else { *l };
+    }
+    (
+        lanes.iter().fold(f64::INFINITY, |a, &l| a.min(l)),
+        bad.iter().sum(),
+    )
+}
+
 fn spread_vector(
     name: &'static str,
     spread: Spread,
@@ -329,8 +354,8 @@ impl<E: Evaluator, O: AskTell> Mpc<E, O> {
             warm_spread,
             cold_spread,
             plan: vec![0.0; h * m],
-            population: vec![0.0; n * h * m],
-            costs: vec![0.0; n],
+            population: LineBuf::new(n * h * m, 0.0),
+            costs: LineBuf::new(n, 0.0),
             has_plan: false,
             cursor: 0,
             last: PlanStats::default(),
@@ -458,22 +483,29 @@ impl<E: Evaluator, O: AskTell> Mpc<E, O> {
             best_cost: f64::INFINITY,
         };
         for _ in 0..self.config.iterations {
-            self.optimizer.ask(rng, &mut self.population)?;
-            self.evaluator.evaluate(
-                state,
-                &mut self.population,
-                self.bounds.as_ref(),
-                &mut self.costs,
-                rng,
-            );
-            let mut bad = 0u64;
-            for &c in &self.costs {
-                if c.is_finite() {
-                    stats.best_cost = stats.best_cost.min(c);
-                } else {
-                    bad += 1;
-                }
+            // Written block by block as the blocks are rolled out, when the optimizer
+            // can; the same population and costs either way.
+            if let Some(fill) = self.optimizer.ask_blocks(rng)? {
+                self.evaluator.fill_and_evaluate(
+                    state,
+                    &mut self.population,
+                    fill,
+                    self.bounds.as_ref(),
+                    &mut self.costs,
+                    rng,
+                );
+            } else {
+                self.optimizer.ask(rng, &mut self.population)?;
+                self.evaluator.evaluate(
+                    state,
+                    &mut self.population,
+                    self.bounds.as_ref(),
+                    &mut self.costs,
+                    rng,
+                );
             }
+            let (best, bad) = finite_min(&self.costs);
+            stats.best_cost = stats.best_cost.min(best);
             stats.evaluations += self.costs.len() as u64;
             stats.non_finite += bad;
             self.non_finite_total += bad;

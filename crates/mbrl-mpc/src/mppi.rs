@@ -48,10 +48,10 @@ use faer::linalg::solvers::DenseSolveCore;
 use mbrl_core::error::{
     Error, Result, check_all_finite, check_at_least, check_dim, check_non_negative, check_positive,
 };
-use mbrl_core::optim::AskTell;
+use mbrl_core::optim::{AskTell, BlockAsk};
 use rand::Rng;
 
-use crate::noise::{ZIGGURAT, fill_blocks, standard_normal_with, warm_spread};
+use crate::noise::{NoiseRng, ZIGGURAT, fill_all, standard_normal_with, warm_spread};
 use crate::rollout::BLOCK;
 
 /// Writes the MPPI weights `w_k = exp(-(S_k - min S) / lambda) / eta` of `costs` into
@@ -255,6 +255,57 @@ impl Mppi {
     }
 }
 
+impl Mppi {
+    /// A seed per block for the next population, from the caller's generator.
+    fn draw_seeds<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        for s in &mut self.seeds {
+            *s = rng.next_u64();
+        }
+    }
+}
+
+/// The perturbed sequences of the last [`AskTell::ask`] or [`AskTell::ask_blocks`],
+/// block by block: block `b` is drawn from its own generator, seeded by the `b`-th
+/// number drawn from the caller's.
+impl BlockAsk for Mppi {
+    fn block_rows(&self) -> usize {
+        BLOCK
+    }
+
+    fn fill_block(&self, b: usize, block: &mut [f64]) {
+        let d = self.dim();
+        let (mean, std, noise, m) = (&self.mean[..], &self.std[..], &self.noise, self.m);
+        let chol = &self.chol[..];
+        let g = &mut NoiseRng::seed_from_u64(self.seeds[b]);
+        match noise {
+            Noise::Diagonal => {
+                for row in block.chunks_exact_mut(d) {
+                    g.fill_gaussian_row(mean, std, row);
+                }
+            }
+            Noise::Full => {
+                let zig = &*ZIGGURAT;
+                for row in block.chunks_exact_mut(d) {
+                    for (a, u) in row.chunks_exact_mut(m).zip(mean.chunks_exact(m)) {
+                        // a = u + L z, filling z into `a` first (L is lower triangular,
+                        // so row i of L z needs z_0..z_i: go from the last row up).
+                        for z in a.iter_mut() {
+                            *z = standard_normal_with(g, zig);
+                        }
+                        for i in (0..m).rev() {
+                            let mut e = 0.0;
+                            for j in 0..=i {
+                                e += chol[i * m + j] * a[j];
+                            }
+                            a[i] = u[i] + e;
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
 impl AskTell for Mppi {
     fn dim(&self) -> usize {
         self.horizon * self.m
@@ -267,40 +318,14 @@ impl AskTell for Mppi {
     fn ask<R: Rng + ?Sized>(&mut self, rng: &mut R, population: &mut [f64]) -> Result<()> {
         let d = self.dim();
         check_dim("population", self.config.population * d, population.len())?;
-        for s in &mut self.seeds {
-            *s = rng.next_u64();
-        }
-        let (mean, std, noise, m) = (&self.mean[..], &self.std[..], &self.noise, self.m);
-        let chol = &self.chol[..];
-        fill_blocks(population, d, &self.seeds, |g, block| {
-            match noise {
-                Noise::Diagonal => {
-                    for row in block.chunks_exact_mut(d) {
-                        g.fill_gaussian_row(mean, std, row);
-                    }
-                }
-                Noise::Full => {
-                    let zig = &*ZIGGURAT;
-                    for row in block.chunks_exact_mut(d) {
-                        for (a, u) in row.chunks_exact_mut(m).zip(mean.chunks_exact(m)) {
-                            // a = u + L z, filling z into `a` first (L is lower triangular,
-                            // so row i of L z needs z_0..z_i: go from the last row up).
-                            for z in a.iter_mut() {
-                                *z = standard_normal_with(g, zig);
-                            }
-                            for i in (0..m).rev() {
-                                let mut e = 0.0;
-                                for j in 0..=i {
-                                    e += chol[i * m + j] * a[j];
-                                }
-                                a[i] = u[i] + e;
-                            }
-                        }
-                    }
-                }
-            }
-        });
+        self.draw_seeds(rng);
+        fill_all(population, d, self);
         Ok(())
+    }
+
+    fn ask_blocks<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<Option<&dyn BlockAsk>> {
+        self.draw_seeds(rng);
+        Ok(Some(self))
     }
 
     fn tell(&mut self, population: &[f64], costs: &[f64]) -> Result<()> {

@@ -47,6 +47,10 @@ use std::sync::LazyLock;
 
 use rand::{Rng, TryRng};
 
+use mbrl_core::optim::BlockAsk;
+
+use crate::team::{self, ChunksMut};
+
 /// The wyrand generator, for planning noise; see the [module docs](self).
 ///
 /// It implements [`rand::Rng`], so it can be passed wherever a generator is expected (a
@@ -263,30 +267,15 @@ fn slow_normal(rng: &mut NoiseRng, z: &Ziggurat, mut i: usize, mut u: f64, mut x
     }
 }
 
-/// Fills `population` (rows of `d` numbers) block by block: block `b` (of
-/// [`BLOCK`](crate::rollout::BLOCK) rows) gets its own generator seeded with `seeds[b]`
-/// and is written by `fill(generator, block)`. With the `parallel` feature the blocks
-/// run on rayon's threads; the numbers are the same either way, since every block's
-/// stream is fixed by its seed.
-pub(crate) fn fill_blocks<F>(population: &mut [f64], d: usize, seeds: &[u64], fill: F)
-where
-    F: Fn(&mut NoiseRng, &mut [f64]) + Sync,
-{
-    let one = |(block, &seed): (&mut [f64], &u64)| fill(&mut NoiseRng::seed_from_u64(seed), block);
-    let width = crate::rollout::BLOCK * d;
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        population
-            .par_chunks_mut(width)
-            .zip(seeds.par_iter())
-            .with_min_len(crate::rollout::min_blocks(seeds.len()))
-            .for_each(one);
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        population.chunks_mut(width).zip(seeds.iter()).for_each(one);
-    }
+/// Writes every block of `population` (rows of `d` numbers) with `fill`, on the
+/// planning thread's [team] with the `parallel` feature; the numbers are
+/// the same either way, since a block's are fixed by its index.
+pub(crate) fn fill_all(population: &mut [f64], d: usize, fill: &dyn BlockAsk) {
+    let width = (fill.block_rows() * d).max(1);
+    let blocks = population.len().div_ceil(width);
+    team::for_each(blocks, ChunksMut::new(population, width), |b, block| {
+        fill.fill_block(b, block)
+    });
 }
 
 /// The checks and the spread of a sampler's `warm_start`: `mean` has `d` finite

@@ -29,10 +29,12 @@
 //! ([`Dynamics::step_batch`] / [`SampledDynamics::sample_step_batch`]), which is what a
 //! learned model wants (one batched prediction per step). Every buffer is sized once
 //! ([`Evaluator::prepare`]); evaluating allocates nothing. With the `parallel` feature the
-//! blocks run on rayon's threads. The blocks, and the seed of each block's noise (drawn
-//! from the caller's generator before the work is split), do not depend on the number of
-//! threads, so the costs are bitwise the same with any number of threads, and with or
-//! without the feature.
+//! blocks run on the planning thread's [team]. The blocks, and the seed of each block's
+//! noise (drawn from the caller's generator before the work is split), do not depend on
+//! the number of threads, so the costs are bitwise the same with any number of threads,
+//! and with or without the feature. A population prepared by
+//! [`AskTell::ask_blocks`](mbrl_core::optim::AskTell::ask_blocks) is written block by
+//! block just before each block's rollout ([`Evaluator::fill_and_evaluate`]).
 //!
 //! ```
 //! use mbrl_core::control::{Dynamics, QuadraticCost};
@@ -58,23 +60,15 @@
 
 use mbrl_core::control::{Bounds, Cost, Dynamics, SampledDynamics};
 use mbrl_core::error::{Error, Result, check_at_least, check_finite};
+use mbrl_core::optim::BlockAsk;
 use rand::Rng;
 
-use crate::noise::NoiseRng;
+use crate::noise::{NoiseRng, fill_all};
+use crate::team::{self, ChunksMut, Items, LineBuf};
 
 /// The number of candidate sequences per block of work (the unit of batching and of
 /// parallelism; fixed, so results do not depend on the number of threads).
 pub const BLOCK: usize = 64;
-
-/// The fewest blocks a rayon task takes: the blocks shared evenly between the threads
-/// in one split each (a plan's regions are short, so every extra split costs), which
-/// changes where blocks run, never what they compute. Rounded down: rayon splits a range
-/// only when both halves keep at least this length, so rounding up would leave an odd
-/// number of blocks (79 for a population of 5000) on one thread.
-#[cfg(feature = "parallel")]
-pub(crate) fn min_blocks(blocks: usize) -> usize {
-    (blocks / rayon::current_num_threads()).max(1)
-}
 
 /// Scores a population of action sequences from a state: see the [module docs](self).
 ///
@@ -116,15 +110,49 @@ pub trait Evaluator {
         costs: &mut [f64],
         rng: &mut R,
     );
+
+    /// Writes the population with `fill` (a population prepared by
+    /// [`AskTell::ask_blocks`](mbrl_core::optim::AskTell::ask_blocks)) and evaluates it
+    /// as [`Evaluator::evaluate`] does, with the same costs. The evaluators of this crate
+    /// write each block of [`BLOCK`] rows just before they roll it out, on the same
+    /// thread, where it is still in cache; this default writes the whole population
+    /// first.
+    fn fill_and_evaluate<R: Rng + ?Sized>(
+        &mut self,
+        state: &[f64],
+        population: &mut [f64],
+        fill: &dyn BlockAsk,
+        bounds: Option<&Bounds>,
+        costs: &mut [f64],
+        rng: &mut R,
+    ) {
+        fill_all(population, self.horizon() * self.action_dim(), fill);
+        self.evaluate(state, population, bounds, costs, rng);
+    }
+}
+
+/// `fill` when its blocks are the evaluators' ([`BLOCK`] rows), to be written block by
+/// block; otherwise the whole population is written now and `None` returned.
+fn own_blocks<'f>(
+    population: &mut [f64],
+    row_len: usize,
+    fill: &'f dyn BlockAsk,
+) -> Option<&'f dyn BlockAsk> {
+    if fill.block_rows() == BLOCK {
+        Some(fill)
+    } else {
+        fill_all(population, row_len, fill);
+        None
+    }
 }
 
 /// The buffers of one block of a deterministic rollout.
 #[derive(Debug, Clone, Default)]
 struct Scratch {
-    states: Vec<f64>,
-    next: Vec<f64>,
-    actions: Vec<f64>,
-    stage: Vec<f64>,
+    states: LineBuf<f64>,
+    next: LineBuf<f64>,
+    actions: LineBuf<f64>,
+    stage: LineBuf<f64>,
 }
 
 /// Rollouts of a deterministic [`Dynamics`] under a [`Cost`]; see the [module docs](self).
@@ -267,6 +295,33 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
         costs: &mut [f64],
         _rng: &mut R,
     ) {
+        self.run(state, population, None, bounds, costs);
+    }
+
+    fn fill_and_evaluate<R: Rng + ?Sized>(
+        &mut self,
+        state: &[f64],
+        population: &mut [f64],
+        fill: &dyn BlockAsk,
+        bounds: Option<&Bounds>,
+        costs: &mut [f64],
+        _rng: &mut R,
+    ) {
+        let fill = own_blocks(population, self.horizon * self.dynamics.action_dim(), fill);
+        self.run(state, population, fill, bounds, costs);
+    }
+}
+
+impl<D: Dynamics + Sync, C: Cost + Sync> Rollout<D, C> {
+    /// The rollouts of every block, each first written by `fill` if given.
+    fn run(
+        &mut self,
+        state: &[f64],
+        population: &mut [f64],
+        fill: Option<&dyn BlockAsk>,
+        bounds: Option<&Bounds>,
+        costs: &mut [f64],
+    ) {
         let Rollout {
             dynamics,
             cost,
@@ -275,28 +330,18 @@ impl<D: Dynamics + Sync, C: Cost + Sync> Evaluator for Rollout<D, C> {
         } = self;
         let (horizon, m) = (*horizon, dynamics.action_dim());
         let row_len = horizon * m;
-        let run = |((pop, c), s): ((&mut [f64], &mut [f64]), &mut Scratch)| {
-            rollout_block(dynamics, cost, state, horizon, bounds, pop, c, s);
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            let min = min_blocks(costs.len().div_ceil(BLOCK));
-            population
-                .par_chunks_mut(BLOCK * row_len)
-                .zip(costs.par_chunks_mut(BLOCK))
-                .zip(scratch.par_iter_mut())
-                .with_min_len(min)
-                .for_each(run);
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            population
-                .chunks_mut(BLOCK * row_len)
-                .zip(costs.chunks_mut(BLOCK))
-                .zip(scratch.iter_mut())
-                .for_each(run);
-        }
+        let blocks = costs.len().div_ceil(BLOCK);
+        let parts = (
+            ChunksMut::new(population, BLOCK * row_len),
+            ChunksMut::new(costs, BLOCK),
+            ChunksMut::new(&mut scratch[..], 1),
+        );
+        team::for_each(blocks, parts, |b, (pop, c, s)| {
+            if let Some(fill) = fill {
+                fill.fill_block(b, pop);
+            }
+            rollout_block(dynamics, cost, state, horizon, bounds, pop, c, &mut s[0]);
+        });
     }
 }
 
@@ -389,12 +434,12 @@ impl ParticleConfig {
 /// The buffers of one block of a particle rollout.
 #[derive(Debug, Clone, Default)]
 struct ParticleScratch {
-    states: Vec<f64>,
-    next: Vec<f64>,
-    actions: Vec<f64>,
-    members: Vec<usize>,
-    particle_costs: Vec<f64>,
-    stage: Vec<f64>,
+    states: LineBuf<f64>,
+    next: LineBuf<f64>,
+    actions: LineBuf<f64>,
+    members: LineBuf<usize>,
+    particle_costs: LineBuf<f64>,
+    stage: LineBuf<f64>,
 }
 
 /// Rollouts of a [`SampledDynamics`] with `P` particles per candidate; see the
@@ -494,6 +539,34 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
         costs: &mut [f64],
         rng: &mut R,
     ) {
+        self.run(state, population, None, bounds, costs, rng);
+    }
+
+    fn fill_and_evaluate<R: Rng + ?Sized>(
+        &mut self,
+        state: &[f64],
+        population: &mut [f64],
+        fill: &dyn BlockAsk,
+        bounds: Option<&Bounds>,
+        costs: &mut [f64],
+        rng: &mut R,
+    ) {
+        let fill = own_blocks(population, self.horizon * self.dynamics.action_dim(), fill);
+        self.run(state, population, fill, bounds, costs, rng);
+    }
+}
+
+impl<D: SampledDynamics + Sync, C: Cost + Sync> ParticleRollout<D, C> {
+    /// The particle rollouts of every block, each first written by `fill` if given.
+    fn run<R: Rng + ?Sized>(
+        &mut self,
+        state: &[f64],
+        population: &mut [f64],
+        fill: Option<&dyn BlockAsk>,
+        bounds: Option<&Bounds>,
+        costs: &mut [f64],
+        rng: &mut R,
+    ) {
         let ParticleRollout {
             dynamics,
             cost,
@@ -512,11 +585,16 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
             *s = rng.next_u64();
         }
         let config = &*config;
-        type Task<'t> = (
-            ((&'t mut [f64], &'t mut [f64]), &'t mut ParticleScratch),
-            &'t u64,
+        let parts = (
+            ChunksMut::new(population, BLOCK * row_len),
+            ChunksMut::new(costs, BLOCK),
+            ChunksMut::new(&mut scratch[..], 1),
+            Items(&seeds[..blocks]),
         );
-        let run = |(((pop, c), s), &seed): Task<'_>| {
+        team::for_each(blocks, parts, |b, (pop, c, s, &seed)| {
+            if let Some(fill) = fill {
+                fill.fill_block(b, pop);
+            }
             let mut noise = NoiseRng::seed_from_u64(seed);
             let block = Block {
                 state,
@@ -524,28 +602,10 @@ impl<D: SampledDynamics + Sync, C: Cost + Sync> Evaluator for ParticleRollout<D,
                 shift,
                 bounds,
             };
-            particle_block(dynamics, cost, config, &block, pop, c, s, &mut noise);
-        };
-        #[cfg(feature = "parallel")]
-        {
-            use rayon::prelude::*;
-            population
-                .par_chunks_mut(BLOCK * row_len)
-                .zip(costs.par_chunks_mut(BLOCK))
-                .zip(scratch.par_iter_mut())
-                .zip(seeds.par_iter())
-                .with_min_len(min_blocks(blocks))
-                .for_each(run);
-        }
-        #[cfg(not(feature = "parallel"))]
-        {
-            population
-                .chunks_mut(BLOCK * row_len)
-                .zip(costs.chunks_mut(BLOCK))
-                .zip(scratch.iter_mut())
-                .zip(seeds.iter())
-                .for_each(run);
-        }
+            particle_block(
+                dynamics, cost, config, &block, pop, c, &mut s[0], &mut noise,
+            );
+        });
     }
 }
 

@@ -35,10 +35,10 @@ use mbrl_core::control::Bounds;
 use mbrl_core::error::{
     Error, Result, check_all_finite, check_at_least, check_dim, check_positive,
 };
-use mbrl_core::optim::AskTell;
+use mbrl_core::optim::{AskTell, BlockAsk};
 use rand::Rng;
 
-use crate::noise::{fill_blocks, warm_spread};
+use crate::noise::{NoiseRng, fill_all, warm_spread};
 use crate::rollout::BLOCK;
 
 /// Where random shooting draws its sequences from.
@@ -88,6 +88,8 @@ pub struct RandomShooting {
     best: Vec<f64>,
     best_cost: f64,
     include_centre: bool,
+    /// Whether the population being written has the centre as its first row.
+    centre_row: bool,
     seeds: Vec<u64>,
     evaluations: u64,
     non_finite: u64,
@@ -132,6 +134,7 @@ impl RandomShooting {
             best: vec![0.0; dim],
             best_cost: f64::INFINITY,
             include_centre: true,
+            centre_row: false,
             seeds: vec![0; config.population.div_ceil(BLOCK)],
             evaluations: 0,
             non_finite: 0,
@@ -155,6 +158,44 @@ impl RandomShooting {
     }
 }
 
+impl RandomShooting {
+    /// A seed per block for the next population, from the caller's generator, and
+    /// whether its first row is the centre.
+    fn draw_seeds<R: Rng + ?Sized>(&mut self, rng: &mut R) {
+        for s in &mut self.seeds {
+            *s = rng.next_u64();
+        }
+        self.centre_row = std::mem::take(&mut self.include_centre);
+    }
+}
+
+/// The population of the last [`AskTell::ask`] or [`AskTell::ask_blocks`], block by
+/// block: block `b` is drawn from its own generator, seeded by the `b`-th number drawn
+/// from the caller's (and the first row after a warm start is the centre itself).
+impl BlockAsk for RandomShooting {
+    fn block_rows(&self) -> usize {
+        BLOCK
+    }
+
+    fn fill_block(&self, b: usize, rows: &mut [f64]) {
+        let d = self.dim;
+        let g = &mut NoiseRng::seed_from_u64(self.seeds[b]);
+        for row in rows.chunks_exact_mut(d) {
+            match self.config.sampler {
+                ShootingSampler::Uniform(_) => {
+                    for ((x, &lo), &w) in row.iter_mut().zip(&self.lower).zip(&self.width) {
+                        *x = lo + w * g.uniform01();
+                    }
+                }
+                _ => g.fill_gaussian_row(&self.centre, &self.std, row),
+            }
+        }
+        if b == 0 && self.centre_row {
+            rows[..d].copy_from_slice(&self.centre);
+        }
+    }
+}
+
 impl AskTell for RandomShooting {
     fn dim(&self) -> usize {
         self.dim
@@ -167,27 +208,14 @@ impl AskTell for RandomShooting {
     fn ask<R: Rng + ?Sized>(&mut self, rng: &mut R, population: &mut [f64]) -> Result<()> {
         let d = self.dim;
         check_dim("population", self.config.population * d, population.len())?;
-        for s in &mut self.seeds {
-            *s = rng.next_u64();
-        }
-        let uniform = matches!(self.config.sampler, ShootingSampler::Uniform(_));
-        let (centre, std, lower, width) = (&self.centre, &self.std, &self.lower, &self.width);
-        fill_blocks(population, d, &self.seeds, |g, block| {
-            for row in block.chunks_exact_mut(d) {
-                if uniform {
-                    for ((x, &lo), &w) in row.iter_mut().zip(lower).zip(width) {
-                        *x = lo + w * g.uniform01();
-                    }
-                } else {
-                    g.fill_gaussian_row(centre, std, row);
-                }
-            }
-        });
-        if self.include_centre {
-            population[..d].copy_from_slice(&self.centre);
-            self.include_centre = false;
-        }
+        self.draw_seeds(rng);
+        fill_all(population, d, self);
         Ok(())
+    }
+
+    fn ask_blocks<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<Option<&dyn BlockAsk>> {
+        self.draw_seeds(rng);
+        Ok(Some(self))
     }
 
     fn tell(&mut self, population: &[f64], costs: &[f64]) -> Result<()> {

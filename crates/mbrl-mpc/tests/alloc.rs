@@ -3,8 +3,7 @@
 //! The allocator counts every allocation of the process (an atomic counter, so that
 //! rayon's worker threads are counted too under the `parallel` feature); this file holds
 //! a single test so that no other test runs beside it. The unsafe code is the
-//! `GlobalAlloc` impl this measurement needs; the library itself is
-//! `#![forbid(unsafe_code)]`.
+//! `GlobalAlloc` impl this measurement needs.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -108,7 +107,11 @@ fn planning_allocates_nothing_after_warm_up() {
     // every 63 calls (crossbeam's `Injector`); inside the pool the jobs go to the
     // workers' own deques, which do not allocate once grown. A worker allocates its deque
     // and its epoch handle when its thread starts: the broadcast waits until every
-    // worker has started (under load a thread can start late, during the count).
+    // worker has started (under load a thread can start late, during the count). The
+    // planning helpers are held (`team::with_helpers`): recruiting one allocates its
+    // rayon job, which happens on the first plan and again only after a helper went
+    // back to rayon, `team::LINGER` after the last loop, which a descheduled planning
+    // thread could otherwise cause in the middle of the count.
     #[cfg(feature = "parallel")]
     {
         let pool = rayon::ThreadPoolBuilder::new()
@@ -116,7 +119,7 @@ fn planning_allocates_nothing_after_warm_up() {
             .build()
             .unwrap();
         pool.broadcast(|_| ());
-        pool.install(check_every_planner);
+        pool.install(|| mbrl_mpc::team::with_helpers(check_every_planner));
     }
     #[cfg(not(feature = "parallel"))]
     check_every_planner();

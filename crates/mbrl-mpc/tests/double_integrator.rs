@@ -447,3 +447,89 @@ fn mpc_rejects_a_state_of_the_wrong_dimension() {
         .unwrap_err();
     assert!(e.to_string().contains("`lower` = 1"), "{e}");
 }
+
+/// An optimizer that only asks whole populations (the default `ask_blocks`), so the
+/// controller takes the `ask` then `evaluate` path.
+struct Whole<O>(O);
+impl<O: AskTell> AskTell for Whole<O> {
+    fn dim(&self) -> usize {
+        self.0.dim()
+    }
+    fn population_size(&self) -> usize {
+        self.0.population_size()
+    }
+    fn ask<R: Rng + ?Sized>(
+        &mut self,
+        rng: &mut R,
+        population: &mut [f64],
+    ) -> mbrl_core::Result<()> {
+        self.0.ask(rng, population)
+    }
+    fn tell(&mut self, population: &[f64], costs: &[f64]) -> mbrl_core::Result<()> {
+        self.0.tell(population, costs)
+    }
+    fn mean(&self) -> &[f64] {
+        self.0.mean()
+    }
+    fn best(&self) -> Option<(&[f64], f64)> {
+        self.0.best()
+    }
+    fn warm_start(&mut self, mean: &[f64], spread: Option<&[f64]>) -> mbrl_core::Result<()> {
+        self.0.warm_start(mean, spread)
+    }
+}
+
+#[test]
+fn writing_blocks_as_they_are_rolled_out_changes_nothing() {
+    // ShootingCem, MPPI and random shooting write each block just before its rollout
+    // (`ask_blocks` + `fill_and_evaluate`); wrapped in `Whole` they write the whole
+    // population first. The trajectories must be bitwise the same.
+    let mppi = || Mppi::new(H, 1, MppiConfig::default()).unwrap();
+    let shooting = || RandomShooting::new(H, RandomShootingConfig::default()).unwrap();
+    for seed in [3, 4] {
+        assert_eq!(
+            run(shooting_cem(), true, config(), seed),
+            run(Whole(shooting_cem()), true, config(), seed)
+        );
+        assert_eq!(
+            run(mppi(), true, config(), seed),
+            run(Whole(mppi()), true, config(), seed)
+        );
+        assert_eq!(
+            run(shooting(), false, config(), seed),
+            run(Whole(shooting()), false, config(), seed)
+        );
+    }
+    // And through particles: the evaluator's own draws come after the optimizer's on
+    // both paths.
+    let particles = |fused: bool| {
+        let model = Noisy(plant(), 0.02);
+        let config = ParticleConfig {
+            particles: 4,
+            ..ParticleConfig::default()
+        };
+        let mut rng = rng_from_seed(9);
+        if fused {
+            let mut mpc = Mpc::with_particles(
+                model.clone(),
+                planning_cost(true),
+                shooting_cem(),
+                self::config(),
+                config,
+            )
+            .unwrap();
+            simulate_sampled(&model, plant().cost(), &mut mpc, &[1.0, 0.0], 30, &mut rng).unwrap()
+        } else {
+            let mut mpc = Mpc::with_particles(
+                model.clone(),
+                planning_cost(true),
+                Whole(shooting_cem()),
+                self::config(),
+                config,
+            )
+            .unwrap();
+            simulate_sampled(&model, plant().cost(), &mut mpc, &[1.0, 0.0], 30, &mut rng).unwrap()
+        }
+    };
+    assert_eq!(particles(true), particles(false));
+}

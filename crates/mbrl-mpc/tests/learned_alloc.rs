@@ -5,7 +5,7 @@
 //!
 //! The allocator counts every allocation of the process; this file holds a single test
 //! so that no other test runs beside it. The unsafe code is the `GlobalAlloc` impl this
-//! measurement needs; the library itself is `#![forbid(unsafe_code)]`.
+//! measurement needs.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -92,7 +92,8 @@ fn steps_and_plans_through_learned_networks_allocate_nothing_when_warm() {
             .unwrap();
         // Every worker started (their start-up allocations are not a plan's).
         pool.broadcast(|_| ());
-        pool.install(check);
+        // The planning helpers held, as in `tests/alloc.rs`.
+        pool.install(|| mbrl_mpc::team::with_helpers(check));
     }
     #[cfg(not(feature = "parallel"))]
     check();
