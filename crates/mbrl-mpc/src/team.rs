@@ -80,8 +80,10 @@ pub const LINGER: Duration = Duration::from_micros(200);
 
 /// Runs `f` with this thread's helpers held: recruited on the first loop inside `f` (if
 /// there are none yet), they do not return to rayon before `f` does, however long the
-/// gaps between loops are. Without the `parallel` feature, or on one thread, it just
-/// runs `f`. Nested calls are fine; the outermost one releases the helpers.
+/// gaps between loops are. The team is the calling thread's, so call it on the thread
+/// that plans (inside `ThreadPool::install` when the planning runs in a pool, not around
+/// it). Without the `parallel` feature, or on one thread, it just runs `f`. Nested calls
+/// are fine; the outermost one releases the helpers.
 pub fn with_helpers<R>(f: impl FnOnce() -> R) -> R {
     #[cfg(feature = "parallel")]
     {
