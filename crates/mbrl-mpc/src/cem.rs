@@ -49,7 +49,7 @@ use mbrl_core::error::{
 use mbrl_core::optim::{AskTell, BlockAsk, rank_cost};
 use rand::Rng;
 
-use crate::noise::{NoiseRng, fill_all, warm_spread};
+use crate::noise::{NoiseRng, draw_seeds, fill_all, warm_spread};
 use crate::rollout::BLOCK;
 
 /// The configuration of [`ShootingCem`].
@@ -190,15 +190,6 @@ pub(crate) fn order_key(cost: f64) -> u64 {
     }
 }
 
-impl ShootingCem {
-    /// A seed per block for the next population, from the caller's generator.
-    fn draw_seeds<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        for s in &mut self.seeds {
-            *s = rng.next_u64();
-        }
-    }
-}
-
 /// The population of the last [`AskTell::ask`] or [`AskTell::ask_blocks`], block by
 /// block: block `b` is drawn from its own generator, seeded by the `b`-th number drawn
 /// from the caller's.
@@ -230,13 +221,13 @@ impl AskTell for ShootingCem {
             self.config.population * self.dim,
             population.len(),
         )?;
-        self.draw_seeds(rng);
+        draw_seeds(&mut self.seeds, rng);
         fill_all(population, self.dim, self);
         Ok(())
     }
 
     fn ask_blocks<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<Option<&dyn BlockAsk>> {
-        self.draw_seeds(rng);
+        draw_seeds(&mut self.seeds, rng);
         Ok(Some(self))
     }
 

@@ -220,21 +220,13 @@ where
     }
 }
 
-/// The per-coordinate spread of a whole plan, or `None` for the optimizer's own.
 /// The least finite cost (infinite if none) and the number of non-finite costs, in 8
 /// independent lanes (a single running minimum is a chain of dependent instructions).
 fn finite_min(costs: &[f64]) -> (f64, u64) {
     let mut lanes = [f64::INFINITY; 8];
     let mut bad = [0u64; 8];
-    let mut chunks = costs.chunks_exact(8);
-    for chunk in &mut chunks {
-        for ((l, b), &c) in lanes.iter_mut().zip(&mut bad).zip(chunk) {
-            let finite = c.is_finite();
-            *b += u64::from(!finite);
-            *l = if finite && c < *l { c } else { *l };
-        }
-    }
-    for (l, (b, &c)) in lanes.iter_mut().zip(bad.iter_mut().zip(chunks.remainder())) {
+    for (k, &c) in costs.iter().enumerate() {
+        let (l, b) = (&mut lanes[k % 8], &mut bad[k % 8]);
         let finite = c.is_finite();
         *b += u64::from(!finite);
         *l = if finite && c < *l { c } else { *l };
@@ -245,6 +237,7 @@ fn finite_min(costs: &[f64]) -> (f64, u64) {
     )
 }
 
+/// The per-coordinate spread of a whole plan, or `None` for the optimizer's own.
 fn spread_vector(
     name: &'static str,
     spread: Spread,

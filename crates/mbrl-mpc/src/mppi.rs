@@ -51,7 +51,7 @@ use mbrl_core::error::{
 use mbrl_core::optim::{AskTell, BlockAsk};
 use rand::Rng;
 
-use crate::noise::{NoiseRng, ZIGGURAT, fill_all, standard_normal_with, warm_spread};
+use crate::noise::{NoiseRng, ZIGGURAT, draw_seeds, fill_all, standard_normal_with, warm_spread};
 use crate::rollout::BLOCK;
 
 /// Writes the MPPI weights `w_k = exp(-(S_k - min S) / lambda) / eta` of `costs` into
@@ -255,15 +255,6 @@ impl Mppi {
     }
 }
 
-impl Mppi {
-    /// A seed per block for the next population, from the caller's generator.
-    fn draw_seeds<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        for s in &mut self.seeds {
-            *s = rng.next_u64();
-        }
-    }
-}
-
 /// The perturbed sequences of the last [`AskTell::ask`] or [`AskTell::ask_blocks`],
 /// block by block: block `b` is drawn from its own generator, seeded by the `b`-th
 /// number drawn from the caller's.
@@ -318,13 +309,13 @@ impl AskTell for Mppi {
     fn ask<R: Rng + ?Sized>(&mut self, rng: &mut R, population: &mut [f64]) -> Result<()> {
         let d = self.dim();
         check_dim("population", self.config.population * d, population.len())?;
-        self.draw_seeds(rng);
+        draw_seeds(&mut self.seeds, rng);
         fill_all(population, d, self);
         Ok(())
     }
 
     fn ask_blocks<R: Rng + ?Sized>(&mut self, rng: &mut R) -> Result<Option<&dyn BlockAsk>> {
-        self.draw_seeds(rng);
+        draw_seeds(&mut self.seeds, rng);
         Ok(Some(self))
     }
 

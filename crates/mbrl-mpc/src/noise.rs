@@ -267,6 +267,14 @@ fn slow_normal(rng: &mut NoiseRng, z: &Ziggurat, mut i: usize, mut u: f64, mut x
     }
 }
 
+/// A seed per block for the next population, drawn from the caller's generator before
+/// any block is written (so the blocks' streams do not depend on where they run).
+pub(crate) fn draw_seeds<R: Rng + ?Sized>(seeds: &mut [u64], rng: &mut R) {
+    for s in seeds {
+        *s = rng.next_u64();
+    }
+}
+
 /// Writes every block of `population` (rows of `d` numbers) with `fill`, on the
 /// planning thread's [team] with the `parallel` feature; the numbers are
 /// the same either way, since a block's are fixed by its index.

@@ -38,7 +38,7 @@ use mbrl_core::error::{
 use mbrl_core::optim::{AskTell, BlockAsk};
 use rand::Rng;
 
-use crate::noise::{NoiseRng, fill_all, warm_spread};
+use crate::noise::{NoiseRng, draw_seeds, fill_all, warm_spread};
 use crate::rollout::BLOCK;
 
 /// Where random shooting draws its sequences from.
@@ -159,12 +159,9 @@ impl RandomShooting {
 }
 
 impl RandomShooting {
-    /// A seed per block for the next population, from the caller's generator, and
-    /// whether its first row is the centre.
+    /// The seeds of the next population, and whether its first row is the centre.
     fn draw_seeds<R: Rng + ?Sized>(&mut self, rng: &mut R) {
-        for s in &mut self.seeds {
-            *s = rng.next_u64();
-        }
+        draw_seeds(&mut self.seeds, rng);
         self.centre_row = std::mem::take(&mut self.include_centre);
     }
 }
@@ -180,14 +177,14 @@ impl BlockAsk for RandomShooting {
     fn fill_block(&self, b: usize, rows: &mut [f64]) {
         let d = self.dim;
         let g = &mut NoiseRng::seed_from_u64(self.seeds[b]);
+        let uniform = matches!(self.config.sampler, ShootingSampler::Uniform(_));
         for row in rows.chunks_exact_mut(d) {
-            match self.config.sampler {
-                ShootingSampler::Uniform(_) => {
-                    for ((x, &lo), &w) in row.iter_mut().zip(&self.lower).zip(&self.width) {
-                        *x = lo + w * g.uniform01();
-                    }
+            if uniform {
+                for ((x, &lo), &w) in row.iter_mut().zip(&self.lower).zip(&self.width) {
+                    *x = lo + w * g.uniform01();
                 }
-                _ => g.fill_gaussian_row(&self.centre, &self.std, row),
+            } else {
+                g.fill_gaussian_row(&self.centre, &self.std, row);
             }
         }
         if b == 0 && self.centre_row {

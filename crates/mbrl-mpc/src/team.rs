@@ -535,6 +535,17 @@ mod pool {
 mod tests {
     use super::*;
 
+    /// Runs `f` serially and, with `parallel`, inside a 2-thread pool.
+    fn serially_and_on_two_threads(f: impl Fn() + Send + Sync) {
+        f();
+        #[cfg(feature = "parallel")]
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(f);
+    }
+
     /// Runs `loops` loops of varying lengths and checks that every block of every loop
     /// ran exactly once.
     fn every_block_once(loops: usize) {
@@ -600,13 +611,7 @@ mod tests {
             // The team is still usable.
             every_block_once(20);
         };
-        run();
-        #[cfg(feature = "parallel")]
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap()
-            .install(run);
+        serially_and_on_two_threads(run);
     }
 
     #[test]
@@ -621,13 +626,7 @@ mod tests {
             let expected: Vec<usize> = (0..8).map(|i| i * 45).collect();
             assert_eq!(sums, expected);
         };
-        run();
-        #[cfg(feature = "parallel")]
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(2)
-            .build()
-            .unwrap()
-            .install(run);
+        serially_and_on_two_threads(run);
     }
 
     #[test]
