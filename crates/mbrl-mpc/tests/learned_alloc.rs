@@ -3,11 +3,13 @@
 //! does a whole plan through them with particles; shown with a counting global
 //! allocator.
 //!
-//! The allocator counts every allocation of the process; this file holds a single test
+//! The allocator counts the allocations of the test's thread and of its rayon pool's
+//! workers, not those of the test harness's own threads; this file holds a single test
 //! so that no other test runs beside it. The unsafe code is the `GlobalAlloc` impl this
 //! measurement needs.
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use mbrl_core::control::{Dynamics, SampledDynamics};
@@ -24,19 +26,36 @@ use rand::RngExt;
 
 static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
 
+thread_local! {
+    /// Whether this thread's allocations count: the test's thread and the workers of its
+    /// rayon pool (marked by the pool's start handler), not the test harness's own
+    /// threads, whose first blocking wait allocates at a moment of their choosing.
+    static COUNTED: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Counts the calling thread's allocations from now on.
+fn count_this_thread() {
+    COUNTED.with(|c| c.set(true));
+}
+
 struct Counting;
 
-// SAFETY: forwards to the system allocator and only bumps an atomic counter.
+// SAFETY: forwards to the system allocator; it reads a thread-local `Cell` with a const
+// initialiser (no allocation, no destructor) and bumps an atomic counter.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        if COUNTED.try_with(Cell::get).unwrap_or(false) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        if COUNTED.try_with(Cell::get).unwrap_or(false) {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        }
         unsafe { System.realloc(ptr, layout, new_size) }
     }
 }
@@ -82,12 +101,14 @@ fn fitted<M: ProbabilisticRegressor>(model: M) -> LearnedDynamics<M> {
 
 #[test]
 fn steps_and_plans_through_learned_networks_allocate_nothing_when_warm() {
+    count_this_thread();
     // With `parallel`, plan from inside a rayon pool: calls from outside one go through
     // rayon's global injector, which allocates (see `tests/alloc.rs`).
     #[cfg(feature = "parallel")]
     {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(2)
+            .start_handler(|_| count_this_thread())
             .build()
             .unwrap();
         // Every worker started (their start-up allocations are not a plan's).
