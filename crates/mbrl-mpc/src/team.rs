@@ -1,19 +1,20 @@
 //! The blocks of a plan's loops, shared with helper threads that stay awake between loops.
 //!
-//! A plan is a few hundred microseconds of work in many short loops: with CEM, for
-//! each of its generations, one loop that draws the noise of the population block by
-//! block and one that rolls the blocks out ([`BLOCK`](crate::rollout::BLOCK) candidates
-//! each), 10 loops of 20 to 50 microseconds for the benchmark problem, separated by the
-//! optimizer's few microseconds of serial `tell`. A loop handed to rayon's pool has to
-//! wake a worker that fell asleep between loops, and on a virtual machine that costs
-//! tens of microseconds, as long as the loop itself: with one rayon loop per region a
-//! plan did not run faster on 2 threads than on 1 (`docs/BENCHMARKS.md`).
+//! A plan is a few hundred microseconds of work in a few short loops: with CEM, one
+//! loop per generation that draws the noise of each block of the population
+//! ([`BLOCK`](crate::rollout::BLOCK) candidates) and rolls the block out, 5 loops of
+//! about 50 microseconds for the benchmark problem, separated by the optimizer's few
+//! microseconds of serial `tell`. A loop handed to rayon's pool has to wake a worker that
+//! fell asleep between loops, and on a virtual machine that costs tens of microseconds,
+//! as long as the loop itself: with one rayon loop per region a plan did not run faster
+//! on 2 threads than on 1 (`docs/BENCHMARKS.md`).
 //!
 //! With the `parallel` feature the thread that plans coordinates a *team*: on its first
 //! loop it recruits `threads - 1` helpers (rayon jobs spawned into the pool it runs in,
 //! `threads` being `rayon::current_num_threads()`). Every loop is then published to the
-//! team; the coordinator and the helpers claim its blocks one at a time from a shared
-//! counter, and the coordinator returns once every block has run. Between loops a helper
+//! team; the coordinator claims its blocks one at a time from the front and the helpers
+//! from the back (so each thread finds the same blocks' buffers in its cache from loop to
+//! loop), and the coordinator returns once every block has run. Between loops a helper
 //! spins, so the next loop starts within a fraction of a microsecond, and it returns its
 //! thread to rayon after [`LINGER`] without a loop, or at once if that thread is busy
 //! with something else. A block computes the same whichever thread claims it (every
