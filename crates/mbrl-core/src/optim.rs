@@ -276,14 +276,14 @@ pub trait AskTell {
 /// A population prepared by [`AskTell::ask_blocks`], written one block of rows at a time.
 ///
 /// Block `b` is rows `b * block_rows()` up to `(b + 1) * block_rows()` of the population
-/// (`population_size() x dim()`, row-major; the last block may be shorter). Writing a
-/// block depends only on `b`, never on which blocks were written before or by which
-/// thread.
+/// ([`AskTell::population_size`] x [`AskTell::dim`], row-major; the last block may be
+/// shorter). Writing a block depends only on `b`, never on which blocks were written
+/// before or by which thread.
 pub trait BlockAsk: Sync {
     /// The rows of a block.
     fn block_rows(&self) -> usize;
 
-    /// Writes block `b` into `rows` (its rows times `dim()` numbers).
+    /// Writes block `b` into `rows` (its rows times [`AskTell::dim`] numbers).
     fn fill_block(&self, b: usize, rows: &mut [f64]);
 }
 

@@ -33,8 +33,9 @@
 //! `[-pi, pi]`, folded to `[-pi/2, pi/2]`, and the sine summed by its Taylor series to
 //! `x^21` (truncation below `2e-18`). For `|theta| < 1e6` the sine is within `5e-16` of
 //! `f64::sin` and the wrapped angle within `1e-15` of `theta` modulo the exact `2 pi`
-//! (tested); beyond that both fall back to `libm`. The single-row [`Dynamics::step`] and [`Cost::stage_cost`]
-//! use the same functions, so they agree with the batched ones bitwise.
+//! (tested); beyond that both fall back to `libm`. The single-row [`Dynamics::step`] and
+//! [`Cost::stage_cost`] use the same functions, so they agree with the batched ones
+//! bitwise.
 //!
 //! Every parameter is in [`PendulumConfig`], validated once by [`PendulumConfig::build`].
 //! Optional Gaussian process noise `N(0, sigma^2)` on both state coordinates (default

@@ -156,9 +156,7 @@ impl RandomShooting {
     pub fn evaluations(&self) -> u64 {
         self.evaluations
     }
-}
 
-impl RandomShooting {
     /// The seeds of the next population, and whether its first row is the centre.
     fn draw_seeds<R: Rng + ?Sized>(&mut self, rng: &mut R) {
         draw_seeds(&mut self.seeds, rng);

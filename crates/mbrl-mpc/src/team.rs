@@ -258,8 +258,8 @@ impl<T> std::ops::DerefMut for LineBuf<T> {
     }
 }
 
-/// Runs `f(i, block i)` for the blocks `0..n` of `parts`, each exactly once: on this thread's team with
-/// the `parallel` feature (see the [module docs](self)), else in order.
+/// Runs `f(i, block i)` for the blocks `0..n` of `parts`, each exactly once: on this
+/// thread's team with the `parallel` feature (see the [module docs](self)), else in order.
 ///
 /// # Panics
 /// If `parts` has fewer than `n` blocks (a bug of the caller), or, after every block

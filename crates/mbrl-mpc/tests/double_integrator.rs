@@ -502,34 +502,22 @@ fn writing_blocks_as_they_are_rolled_out_changes_nothing() {
     }
     // And through particles: the evaluator's own draws come after the optimizer's on
     // both paths.
-    let particles = |fused: bool| {
+    fn particles<O: AskTell>(optimizer: O) -> Trajectory {
         let model = Noisy(plant(), 0.02);
-        let config = ParticleConfig {
+        let particles = ParticleConfig {
             particles: 4,
             ..ParticleConfig::default()
         };
+        let mut mpc = Mpc::with_particles(
+            model.clone(),
+            planning_cost(true),
+            optimizer,
+            config(),
+            particles,
+        )
+        .unwrap();
         let mut rng = rng_from_seed(9);
-        if fused {
-            let mut mpc = Mpc::with_particles(
-                model.clone(),
-                planning_cost(true),
-                shooting_cem(),
-                self::config(),
-                config,
-            )
-            .unwrap();
-            simulate_sampled(&model, plant().cost(), &mut mpc, &[1.0, 0.0], 30, &mut rng).unwrap()
-        } else {
-            let mut mpc = Mpc::with_particles(
-                model.clone(),
-                planning_cost(true),
-                Whole(shooting_cem()),
-                self::config(),
-                config,
-            )
-            .unwrap();
-            simulate_sampled(&model, plant().cost(), &mut mpc, &[1.0, 0.0], 30, &mut rng).unwrap()
-        }
-    };
-    assert_eq!(particles(true), particles(false));
+        simulate_sampled(&model, plant().cost(), &mut mpc, &[1.0, 0.0], 30, &mut rng).unwrap()
+    }
+    assert_eq!(particles(shooting_cem()), particles(Whole(shooting_cem())));
 }
